@@ -1,0 +1,18 @@
+//! j2lambert: a fast solver for the J2-perturbed Lambert problem around oblate planets,
+//! after Yang, Li, Feng & Vasile, "Fast solver for J2-perturbed Lambert problem using deep
+//! neural network", JGCD 2022.
+//!
+//! Layers, bottom to top (a module imports only from those above it in this list):
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`cli`].
+
+/// Central bodies (mu, R, J2) and the built-in table.
+pub mod body;
+/// J2 acceleration, DOP853 integration, propagation with the state-transition matrix.
+pub mod dynamics;
+/// Keplerian Lambert (Izzo 2015), elements, spherical coordinates, Kepler propagation.
+pub mod kepler;
+/// Seeded, reproducible random numbers.
+pub mod rng;
+
+pub use body::{Body, BodyError};
+pub use nalgebra::{Matrix3, Matrix6, Vector3};
