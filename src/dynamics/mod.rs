@@ -1,3 +1,25 @@
 //! J2 dynamics: acceleration and its gradient, the DOP853 integrator, propagation with and
 //! without the state-transition matrix, and trajectory sampling. Frame: body-centred inertial,
 //! z along the spin axis; units km, km/s, s.
+//!
+//! - [`j2`]: point-mass plus J2 acceleration, its analytic gradient, the potential energy.
+//! - [`dop853`]: Hairer's Dormand–Prince 8(5,3) with step-size control and dense output,
+//!   generic over a fixed-size state `[f64; N]`.
+//! - [`propagate`]: [`propagate()`], [`propagate_with_stm`], [`propagate_with_velocity_partials`].
+//! - [`trajectory`]: [`sample_trajectory`] for plots.
+
+pub mod dop853;
+pub mod j2;
+pub mod propagate;
+pub mod trajectory;
+
+pub use dop853::{
+    DenseOutput, Dop853Options, Dop853Solution, Dop853Stats, IntegrationError, NoObserver,
+    StepObserver, integrate,
+};
+pub use j2::J2Gravity;
+pub use propagate::{
+    Propagation, PropagationError, PropagationOptions, State, propagate, propagate_with_stm,
+    propagate_with_velocity_partials,
+};
+pub use trajectory::sample_trajectory;
