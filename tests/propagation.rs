@@ -59,8 +59,8 @@ fn tol(rel_tol: f64, abs_tol: f64) -> PropagationOptions {
 
 /// Two-body orbit e = 0.5, rp = 5 R_J, in random orientations: after exactly 10 periods the
 /// state returns to the start. Measured worst errors over these six orientations: 1.4e-3 km
-/// and 3.7e-8 km/s at the default tolerance (rel 1e-12), 1.4e-6 km and 3.0e-11 km/s at
-/// rel_tol = abs_tol = 1e-15 (four of the six are below 1e-6 km). So a 1e-6 km return after
+/// and 3.7e-8 km/s at the default tolerance (rel 1e-12), 1.7e-6 km and 4.1e-11 km/s at
+/// rel_tol = abs_tol = 1e-15 (some of the six are below 1e-6 km, not all). So a 1e-6 km return after
 /// 10 revolutions is not reached robustly in double precision by any tolerance (1e-15 is a few
 /// ulps; the error is still truncation-dominated there and compensated summation of the
 /// update did not help); 3e-6 km at 1e-15 is what is asserted, with 5e-3 km at the default.
@@ -181,7 +181,7 @@ fn finite_difference_stm(body: &Body, s0: &State, tof: f64, dr: f64, dv: f64) ->
 ///
 /// Perturbations: 1e-2 km and 3e-6 km/s, the bottom of the finite differences' own error
 /// curve (measured at 10 revolutions: truncation dominates above, integration noise below;
-/// 1e-3 km / 1e-6 km/s gives 6e-7, 1e-2 km / 3e-6 km/s at most 7e-8, 1.2e-8 at 1 revolution).
+/// 1e-3 km / 1e-6 km/s gives 6e-7, 1e-2 km / 3e-6 km/s at most 7e-8, 2e-8 at 1 revolution).
 /// Against an STM integrated with all 42 components in the error control at rel_tol 1e-15,
 /// the default STM agrees to 1.5e-8 (10 revolutions), 6e-11 (1 revolution).
 #[test]
@@ -259,8 +259,8 @@ fn stm_is_symplectic() {
 }
 
 /// Backward propagation undoes forward propagation. One revolution at rel_tol = abs_tol =
-/// 1e-15 returns within 1e-6 km (measured 3.5e-7 km), three revolutions backward first
-/// within 3e-6 km (measured 9.4e-7 km); ten revolutions at the default tolerance within
+/// 1e-15 returns within 1e-6 km (measured 7e-8 km), three revolutions backward first
+/// within 3e-6 km (measured 6e-7 km); ten revolutions at the default tolerance within
 /// 2e-2 km (measured 7.3e-3 km: each direction contributes its own truncation error, which
 /// grows along-track with the arc).
 #[test]

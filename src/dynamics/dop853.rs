@@ -351,8 +351,6 @@ const SAFE: f64 = 0.9;
 const FACC1: f64 = 1.0 / 0.333;
 /// `1/fac2`: a step may grow by at most the factor `fac2 = 6`.
 const FACC2: f64 = 1.0 / 6.0;
-/// Exponent of the error in the step-size law, `1/8` for the 8th-order method.
-const EXPO1: f64 = 1.0 / 8.0;
 /// Minimum step relative to `max(|t|, |t_end - t0|)`.
 const H_MIN_REL: f64 = 1e-14;
 
@@ -424,6 +422,7 @@ where
     let mut k13 = [0.0; N];
     let mut ys = [0.0; N];
     let mut y_new = [0.0; N];
+    let mut incr = [0.0; N];
 
     let mut reject = false;
     let mut last_failure_nonfinite = false;
@@ -481,10 +480,8 @@ where
         stats.evaluations += 11;
 
         // 8th-order solution and the blended 5th/3rd-order error estimate.
-        let mut err5 = 0.0;
-        let mut err3 = 0.0;
         for i in 0..N {
-            let incr = B1 * k1[i]
+            incr[i] = B1 * k1[i]
                 + B6 * k6[i]
                 + B7 * k7[i]
                 + B8 * k8[i]
@@ -492,21 +489,24 @@ where
                 + B10 * k10[i]
                 + B11 * k11[i]
                 + B12 * k12[i];
-            y_new[i] = y[i] + h * incr;
-            if i < m {
-                let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
-                let e3 = incr - BHH1 * k1[i] - BHH2 * k9[i] - BHH3 * k12[i];
-                let e5 = ER1 * k1[i]
-                    + ER6 * k6[i]
-                    + ER7 * k7[i]
-                    + ER8 * k8[i]
-                    + ER9 * k9[i]
-                    + ER10 * k10[i]
-                    + ER11 * k11[i]
-                    + ER12 * k12[i];
-                err3 += (e3 / sk) * (e3 / sk);
-                err5 += (e5 / sk) * (e5 / sk);
-            }
+            y_new[i] = y[i] + h * incr[i];
+        }
+        let mut err5 = 0.0;
+        let mut err3 = 0.0;
+        for i in 0..m {
+            let sk = atol + rtol * y[i].abs().max(y_new[i].abs());
+            // The 8th-order increment minus the 3rd-order one (bhh), as in dop853.f.
+            let e3 = incr[i] - BHH1 * k1[i] - BHH2 * k9[i] - BHH3 * k12[i];
+            let e5 = ER1 * k1[i]
+                + ER6 * k6[i]
+                + ER7 * k7[i]
+                + ER8 * k8[i]
+                + ER9 * k9[i]
+                + ER10 * k10[i]
+                + ER11 * k11[i]
+                + ER12 * k12[i];
+            err3 += (e3 / sk) * (e3 / sk);
+            err5 += (e5 / sk) * (e5 / sk);
         }
         let mut deno = err5 + 0.01 * err3;
         if deno <= 0.0 {
@@ -529,7 +529,8 @@ where
             continue;
         }
 
-        let fac11 = err.powf(EXPO1);
+        // err^(1/8) by three square roots: much cheaper than powf, and on the critical path.
+        let fac11 = err.sqrt().sqrt().sqrt();
         let fac = FACC2.max(FACC1.min(fac11 / SAFE));
         let mut h_new = h / fac;
 

@@ -70,8 +70,10 @@ impl J2Gravity {
     pub fn acceleration(&self, r: &Vector3<f64>) -> Vector3<f64> {
         let (x, y, z) = (r[0], r[1], r[2]);
         let r2 = x * x + y * y + z * z;
+        // sqrt and division side by side rather than chained: the RK stages are a serial
+        // dependency chain, so the latency of this function is what the integrator pays.
         let inv_r2 = 1.0 / r2;
-        let inv_r = inv_r2.sqrt();
+        let inv_r = r2.sqrt() * inv_r2;
         let inv_r3 = inv_r * inv_r2;
         let inv_r5 = inv_r3 * inv_r2;
         let z2_r2 = z * z * inv_r2;
@@ -92,7 +94,7 @@ impl J2Gravity {
         let c = self.c_j2;
         let r2 = x * x + y * y + z * z;
         let inv_r2 = 1.0 / r2;
-        let inv_r = inv_r2.sqrt();
+        let inv_r = r2.sqrt() * inv_r2;
         let inv_r3 = inv_r * inv_r2;
         let inv_r5 = inv_r3 * inv_r2;
         let inv_r7 = inv_r5 * inv_r2;

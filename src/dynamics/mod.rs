@@ -2,11 +2,14 @@
 //! without the state-transition matrix, and trajectory sampling. Frame: body-centred inertial,
 //! z along the spin axis; units km, km/s, s.
 //!
-//! - [`j2`]: point-mass plus J2 acceleration, its analytic gradient, the potential energy.
-//! - [`dop853`]: Hairer's Dormand–Prince 8(5,3) with step-size control and dense output,
+//! - [`j2`](crate::dynamics::j2): point-mass plus J2 acceleration, its analytic gradient, the potential energy.
+//! - [`dop853`](crate::dynamics::dop853): Hairer's Dormand–Prince 8(5,3) with step-size control and dense output,
 //!   generic over a fixed-size state `[f64; N]`.
-//! - [`propagate`]: [`propagate()`], [`propagate_with_stm`], [`propagate_with_velocity_partials`].
-//! - [`trajectory`]: [`sample_trajectory`] for plots.
+//! - [`propagate`](mod@crate::dynamics::propagate): [`propagate()`](crate::dynamics::propagate()),
+//!   [`propagate_with_stm`](crate::dynamics::propagate_with_stm),
+//!   [`propagate_with_velocity_partials`](crate::dynamics::propagate_with_velocity_partials).
+//! - [`trajectory`](crate::dynamics::trajectory):
+//!   [`sample_trajectory`](crate::dynamics::sample_trajectory) for plots.
 
 pub mod dop853;
 pub mod j2;

@@ -14,12 +14,14 @@
 //! `benches/propagation.rs`):
 //! - **Error control covers the 6 state components only**; the variational components ride
 //!   along on the same steps. This keeps the step sequence, and therefore the final state,
-//!   identical bit for bit to [`propagate`]'s, and it is cheaper: putting the 36 STM
-//!   components into the norm as well made the same propagation take about 10 % more steps
-//!   (the STM entries grow secularly, so relative control is not much tighter) while the
-//!   agreement with central finite differences was already at the 1e-9 level without it
-//!   (the test demands 1e-6). The variational equations are linear with the same time scales
-//!   as the state, so the steps chosen for the state integrate them to a comparable accuracy.
+//!   identical bit for bit to [`propagate`]'s, and it is cheaper: putting all 42 components
+//!   into the norm took 1205 steps instead of 929 (+30 %) and about 45 % more time, for an
+//!   STM that was already accurate enough. Measured against an STM integrated with every
+//!   component in the error control at rel_tol 1e-15, the state-only STM differs by 6e-11
+//!   (1 revolution) and 1.5e-8 (10 revolutions) in relative column norm (all-component
+//!   control at 1e-12: 1.2e-11 and 1.5e-9); against central finite differences it agrees to
+//!   about 7e-8, the differences' own error. The variational equations are linear with the
+//!   same time scales as the state, so the steps chosen for the state serve them too.
 //! - **Minimum radius**: `|r|` is checked at every accepted step; inside a step where
 //!   `d|r|/dt = r.v/|r|` changes sign from decreasing to increasing (in the direction of
 //!   integration), DOP853's 7th-order dense output (3 extra evaluations, about once per
@@ -74,11 +76,18 @@ impl State {
 /// Defaults: `rel_tol = 1e-12`; `abs_tol = 1e-12`, in km for positions and km/s for
 /// velocities, which is below `rel_tol` times any orbital position or speed of interest
 /// (1e-12 km/s is already rel_tol times 1 km/s), so the control is essentially relative and
-/// the absolute part only matters for components near zero; `max_steps = 1_000_000` step
-/// attempts. Measured accuracy with these defaults (tests/propagation.rs): a two-body
-/// (J2 = 0) Jupiter orbit with e = 0.5, rp = 5 R_J, returns to its start after 10 periods
-/// within 1e-6 km and 1e-9 km/s, and the J2 energy and h_z are conserved to 1e-11 relative over
-/// 10 revolutions.
+/// the absolute part only matters for components near zero (a scaled absolute tolerance in
+/// canonical units R, sqrt(mu/R) was tried and gave the same steps for the same accuracy);
+/// `max_steps = 1_000_000` step attempts.
+///
+/// Accuracy measured with these settings (tests/propagation.rs; Jupiter, 10 revolutions):
+/// - two-body orbit e = 0.5, rp = 5 R_J, back at its start after 10 periods: within 1.4e-3 km
+///   and 4e-8 km/s at the defaults; within 1.7e-6 km and 4e-11 km/s at
+///   `rel_tol = abs_tol = 1e-15`, the tightest useful setting. A 1e-6 km return is not
+///   reached robustly at any tolerance in double precision (the error, mostly along-track,
+///   still scales with the tolerance at 1e-15, a few ulps);
+/// - J2 orbit rp = 5 R_J, ra = 30 R_J, i = 0.5: energy drift 5e-11 and h_z drift 5e-12
+///   (relative) at the defaults; `rel_tol = 1e-13` brings the energy drift below 1e-11.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PropagationOptions {
     /// Relative tolerance per step (dimensionless).
