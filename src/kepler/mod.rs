@@ -4,9 +4,19 @@
 //! One algorithm per file, each with its source and conventions in its header:
 //! - [`kepler_propagate`](crate::kepler::kepler_propagate): universal variables with f and g
 //!   (the test oracle of the J2 propagator, and the sample generator's Keplerian leg).
+//! - [`elements`](crate::kepler::elements): osculating elements <-> Cartesian, anomalies.
+//! - [`spherical`](crate::kepler::spherical): (magnitude, azimuth, elevation) of a vector.
 //!
 //! Units everywhere: km, km/s, s, rad; `mu` in km^3/s^2.
 
+pub mod elements;
 pub mod kepler_propagate;
+pub mod spherical;
 
+pub use elements::{
+    CIRCULAR_E, EQUATORIAL_SIN_I, Elements, eccentric_to_mean_anomaly, eccentric_to_true_anomaly,
+    elements_from_state, from_rp_ra, mean_to_eccentric_anomaly, mean_to_true_anomaly,
+    state_from_elements, true_to_eccentric_anomaly, true_to_mean_anomaly,
+};
 pub use kepler_propagate::{KeplerError, propagate_kepler, stumpff};
+pub use spherical::{from_spherical, to_spherical};
