@@ -2,6 +2,8 @@
 //! spherical coordinates and universal-variable propagation.
 //!
 //! One algorithm per file, each with its source and conventions in its header:
+//! - [`lambert`](crate::kepler::lambert): Izzo 2015, all solutions up to N revolutions,
+//!   ordered `[0, 1 left, 1 right, 2 left, ...]`; Left = smaller semi-major axis.
 //! - [`kepler_propagate`](crate::kepler::kepler_propagate): universal variables with f and g
 //!   (the test oracle of the J2 propagator, and the sample generator's Keplerian leg).
 //! - [`elements`](crate::kepler::elements): osculating elements <-> Cartesian, anomalies.
@@ -11,6 +13,7 @@
 
 pub mod elements;
 pub mod kepler_propagate;
+pub mod lambert;
 pub mod spherical;
 
 pub use elements::{
@@ -19,4 +22,8 @@ pub use elements::{
     state_from_elements, true_to_eccentric_anomaly, true_to_mean_anomaly,
 };
 pub use kepler_propagate::{KeplerError, propagate_kepler, stumpff};
+pub use lambert::{
+    Branch, DEGENERATE_SIN, Direction, InfeasibleRevs, LambertError, LambertSet, LambertSolution,
+    MAX_REVS_LIMIT, min_tof_s, solve_lambert, solve_lambert_branch,
+};
 pub use spherical::{from_spherical, to_spherical};
