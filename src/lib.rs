@@ -7,6 +7,8 @@
 
 /// Central bodies (mu, R, J2) and the built-in table.
 pub mod body;
+/// Command-line front end (clap): one file per subcommand.
+pub mod cli;
 /// J2 acceleration, DOP853 integration, propagation with the state-transition matrix.
 pub mod dynamics;
 /// Keplerian Lambert (Izzo 2015), elements, spherical coordinates, Kepler propagation.

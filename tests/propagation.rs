@@ -107,6 +107,45 @@ fn two_body_orbit_is_periodic_after_ten_revolutions() {
     }
 }
 
+/// J2 = 0 against the analytic (universal-variable) Kepler propagation, at times that are not
+/// whole periods, for the issue's orbit (Jupiter, e = 0.5, rp = 5 R_J) over 10 revolutions.
+/// Measured (4 anomalies): 0.5–1.3e-3 km at the default rel_tol 1e-12, 0.4–2.2e-6 km at 1e-15
+/// (about 3e-12 of the semi-major axis: the error falls ~10x per decade of tolerance until f64
+/// rounding of the along-track phase takes over near 1e-6 km).
+#[test]
+fn two_body_agrees_with_analytic_kepler_over_ten_revolutions() {
+    use j2lambert::kepler::{Elements, propagate_kepler, state_from_elements as kepler_state};
+    let body = jupiter().without_j2();
+    let a = 5.0 * body.radius_km / 0.5;
+    let mut rng = Rng::new(77);
+    for nu in [0.0, 1.0, 2.0, std::f64::consts::PI] {
+        let el = Elements {
+            a_km: a,
+            e: 0.5,
+            i_rad: rng.range(0.0, 3.0),
+            raan_rad: rng.range(0.0, TAU),
+            argp_rad: rng.range(0.0, TAU),
+            nu_rad: nu,
+        };
+        let (r, v) = kepler_state(body.mu_km3_s2, &el).unwrap();
+        let tof = 10.0 * body.period_s(a) + rng.range(0.0, 0.9) * body.period_s(a);
+        let (rk, vk) = propagate_kepler(body.mu_km3_s2, &r, &v, tof).unwrap();
+        for (opts, bound) in [
+            (PropagationOptions::default(), 3e-3),
+            (tol(1e-15, 1e-15), 3e-6),
+        ] {
+            let p = propagate(&body, &State::new(r, v), tof, &opts).unwrap();
+            let dr = (p.state.r - rk).norm();
+            let dv = (p.state.v - vk).norm();
+            assert!(
+                dr < bound && dv < bound * 1e-4,
+                "nu {nu}, rel_tol {:e}: dr {dr:e} km, dv {dv:e} km/s",
+                opts.rel_tol
+            );
+        }
+    }
+}
+
 /// With J2 the specific energy v^2/2 + U(r) (U including the J2 term) and the polar angular
 /// momentum h_z are integrals of motion. Over 10 revolutions of the tour orbit, measured
 /// worst relative drifts over these six angle sets: energy 4.7e-11 and h_z 4.5e-12 at the
@@ -351,11 +390,11 @@ fn bad_input_is_an_error_naming_the_field() {
         State::from_array(&a)
     };
     let cases = [
-        (with(0, f64::NAN), 1e4, "s0.r.x"),
-        (with(2, f64::INFINITY), 1e4, "s0.r.z"),
-        (with(4, f64::NEG_INFINITY), 1e4, "s0.v.y"),
-        (with(5, f64::NAN), 1e4, "s0.v.z"),
-        (State::new(Vector3::zeros(), s0.v), 1e4, "s0.r"),
+        (with(0, f64::NAN), 1e4, "r0.x"),
+        (with(2, f64::INFINITY), 1e4, "r0.z"),
+        (with(4, f64::NEG_INFINITY), 1e4, "v0.y"),
+        (with(5, f64::NAN), 1e4, "v0.z"),
+        (State::new(Vector3::zeros(), s0.v), 1e4, "r0"),
         (s0, f64::NAN, "tof_s"),
         (s0, f64::INFINITY, "tof_s"),
     ];

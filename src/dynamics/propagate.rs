@@ -131,7 +131,7 @@ pub struct Propagation {
 /// Why a propagation failed.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum PropagationError {
-    /// An input is not usable: `field` names it (`s0.r.x`, `s0.v.z`, `s0.r`, `tof_s`,
+    /// An input is not usable: `field` names it (`r0.x`, `v0.z`, `r0`, `tof_s`,
     /// `n_points`, ...).
     #[error("invalid input: {field} = {value} ({why})")]
     InvalidInput {
@@ -327,7 +327,7 @@ pub(crate) fn validate(
         return bad_body("j2", body.j2, "must be finite");
     }
     let bad = |field: String, value, why| Err(PropagationError::InvalidInput { field, value, why });
-    const NAMES: [&str; 6] = ["s0.r.x", "s0.r.y", "s0.r.z", "s0.v.x", "s0.v.y", "s0.v.z"];
+    const NAMES: [&str; 6] = ["r0.x", "r0.y", "r0.z", "v0.x", "v0.y", "v0.z"];
     for (name, value) in NAMES.iter().zip(s0.to_array()) {
         if !value.is_finite() {
             return bad(name.to_string(), value, "must be finite (km, km/s)");
@@ -336,7 +336,7 @@ pub(crate) fn validate(
     let r = s0.r.norm();
     if !(r > 0.0 && r.is_finite()) {
         return bad(
-            "s0.r".into(),
+            "r0".into(),
             r,
             "|r| must be positive and finite: gravity is singular at the centre",
         );

@@ -1,0 +1,28 @@
+//! Shared output helpers: JSON printing and number formatting for tables.
+
+use crate::Vector3;
+use std::io::Write;
+
+/// A vector as a JSON array (serde_json writes f64 in shortest round-trip form).
+pub fn json_vec(v: &Vector3<f64>) -> serde_json::Value {
+    serde_json::json!([v.x, v.y, v.z])
+}
+
+/// Prints a JSON value on stdout, one line; a closed pipe is not an error.
+pub fn print_json(value: &serde_json::Value) -> anyhow::Result<()> {
+    print_text(&format!("{value}\n"))
+}
+
+/// Prints text on stdout; a closed pipe (e.g. `| head`) ends output quietly.
+pub fn print_text(text: &str) -> anyhow::Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        r => Ok(r?),
+    }
+}
+
+/// `[x, y, z]` with a fixed number of decimals, for human-readable tables.
+pub fn fmt_vec(v: &Vector3<f64>, decimals: usize) -> String {
+    format!("[{:.d$}, {:.d$}, {:.d$}]", v.x, v.y, v.z, d = decimals)
+}

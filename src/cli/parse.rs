@@ -1,0 +1,60 @@
+//! Parsers for command-line values: vectors as `x,y,z` and bodies by name.
+
+use crate::Vector3;
+use crate::body::Body;
+
+/// Parses `x,y,z` (three finite numbers, commas, optional spaces) into a vector.
+pub fn vec3(s: &str) -> Result<Vector3<f64>, String> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(format!(
+            "expected three comma-separated numbers x,y,z, got {} in '{s}'",
+            parts.len()
+        ));
+    }
+    let mut out = [0.0; 3];
+    for (k, (p, o)) in parts.iter().zip(out.iter_mut()).enumerate() {
+        let axis = ["x", "y", "z"][k];
+        *o = p
+            .parse::<f64>()
+            .map_err(|_| format!("component {axis} = '{p}' is not a number"))?;
+        if !o.is_finite() {
+            return Err(format!("component {axis} = {p} is not finite"));
+        }
+    }
+    Ok(Vector3::new(out[0], out[1], out[2]))
+}
+
+/// Parses a built-in body name (case-insensitive).
+pub fn body(s: &str) -> Result<Body, String> {
+    Body::builtin(s).map_err(|e| e.to_string())
+}
+
+/// Parses a finite number.
+pub fn finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("'{s}' is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("{s} is not finite"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vectors_parse_and_reject_with_reasons() {
+        assert_eq!(vec3("1, 2,3e3").unwrap(), Vector3::new(1.0, 2.0, 3000.0));
+        assert!(vec3("1,2").unwrap_err().contains("three"));
+        assert!(vec3("1,b,3").unwrap_err().contains("component y"));
+        assert!(vec3("1,2,inf").unwrap_err().contains("not finite"));
+        assert!(finite("nan").is_err());
+        assert!(body("Mars").is_ok());
+        assert!(body("vulcan").unwrap_err().contains("known bodies"));
+    }
+}
