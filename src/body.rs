@@ -130,7 +130,10 @@ mod tests {
     #[test]
     fn unknown_body_lists_known_ones() {
         let e = Body::builtin("pluto").unwrap_err().to_string();
-        assert!(e.contains("pluto") && e.contains("jupiter") && e.contains("neptune"), "{e}");
+        assert!(
+            e.contains("pluto") && e.contains("jupiter") && e.contains("neptune"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -138,7 +141,9 @@ mod tests {
         assert!(Body::custom("x", 1.0, 1.0, 0.0).is_ok());
         let e = Body::custom("x", -1.0, 1.0, 0.0).unwrap_err().to_string();
         assert!(e.contains("mu") && e.contains("-1"), "{e}");
-        let e = Body::custom("x", 1.0, f64::NAN, 0.0).unwrap_err().to_string();
+        let e = Body::custom("x", 1.0, f64::NAN, 0.0)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("radius") && e.contains("NaN"), "{e}");
         let e = Body::custom("x", 1.0, 1.0, -1e-3).unwrap_err().to_string();
         assert!(e.contains("j2"), "{e}");

@@ -3,7 +3,7 @@
 //! neural network", JGCD 2022.
 //!
 //! Layers, bottom to top (a module imports only from those above it in this list):
-//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`cli`].
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`], [`learn`] -> [`cli`].
 
 /// Central bodies (mu, R, J2) and the built-in table.
 pub mod body;
@@ -11,6 +11,9 @@ pub mod body;
 pub mod dynamics;
 /// Keplerian Lambert (Izzo 2015), elements, spherical coordinates, Kepler propagation.
 pub mod kepler;
+/// The neural-network guess generator: standardisation, MLP training (candle), the
+/// allocation-free inference pass and model files.
+pub mod learn;
 /// Seeded, reproducible random numbers.
 pub mod rng;
 

@@ -3,7 +3,11 @@
 use clap::Parser;
 
 #[derive(Parser)]
-#[command(name = "j2lambert", version, about = "Fast J2-perturbed Lambert solver")]
+#[command(
+    name = "j2lambert",
+    version,
+    about = "Fast J2-perturbed Lambert solver"
+)]
 struct Cli {}
 
 fn main() {
