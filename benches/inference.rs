@@ -1,0 +1,83 @@
+//! Single-inference cost of the guess network (10-50x4-3 tanh): the hand-written f64 pass,
+//! the full model prediction (with standardisation), and candle on one row for comparison.
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use j2lambert::learn::{
+    Activation, CandleMlp, MlpConfig, MlpWeights, Model, Precision, Standardizer,
+};
+use j2lambert::rng::Rng;
+use std::hint::black_box;
+
+fn weights(activation: Activation) -> MlpWeights {
+    let mut rng = Rng::new(7);
+    let config = MlpConfig {
+        activation,
+        ..MlpConfig::paper()
+    };
+    let mut w = MlpWeights::init(&config, &mut rng).expect("valid config");
+    for layer in &mut w.layers {
+        layer.b.iter_mut().for_each(|b| *b = rng.range(-0.3, 0.3));
+    }
+    w
+}
+
+fn bench(c: &mut Criterion) {
+    let w = weights(Activation::Tanh);
+    let x: Vec<f64> = (0..10).map(|i| 0.3 * i as f64 - 1.35).collect();
+    let mut out = [0.0; 3];
+
+    let relu = weights(Activation::Relu);
+    c.bench_function("forward_f64_10x50x4x3_relu", |b| {
+        b.iter(|| {
+            relu.forward(black_box(&x), &mut out);
+            black_box(out)
+        })
+    });
+
+    c.bench_function("forward_f64_10x50x4x3", |b| {
+        b.iter(|| {
+            w.forward(black_box(&x), &mut out);
+            black_box(out)
+        })
+    });
+
+    let model = Model::new(
+        w.clone(),
+        Standardizer {
+            mean: vec![0.5; 10],
+            std: vec![2.0; 10],
+        },
+        Standardizer {
+            mean: vec![0.1; 3],
+            std: vec![3.0; 3],
+        },
+    )
+    .expect("valid model");
+    c.bench_function("model_predict_10x50x4x3", |b| {
+        b.iter(|| {
+            model.predict(black_box(&x), &mut out);
+            black_box(out)
+        })
+    });
+
+    for (name, p) in [
+        ("candle_f64_single_row", Precision::F64),
+        ("candle_f32_single_row", Precision::F32),
+    ] {
+        let m = CandleMlp::new(&w, p).expect("valid weights");
+        c.bench_function(name, |b| {
+            b.iter(|| m.forward(black_box(&x)).expect("forward"))
+        });
+    }
+
+    let batch: Vec<f64> = (0..1024 * 10)
+        .map(|i| ((i % 17) as f64 - 8.0) / 8.0)
+        .collect();
+    let m = CandleMlp::new(&w, Precision::F32).expect("valid weights");
+    c.bench_function("candle_f32_batch_1024_rows", |b| {
+        b.iter(|| m.forward(black_box(&batch)).expect("forward"))
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
