@@ -20,6 +20,22 @@
 //! standardise both, [`train`], wrap the result with [`Model::from_training`], fill
 //! [`ModelMeta::extra`], [`Model::save`]; at run time [`Model::load_from_bytes`] and
 //! [`Model::predict`] on raw inputs.
+//!
+//! [`normalize`]: crate::learn::normalize
+//! [`network`]: crate::learn::network
+//! [`inference`]: crate::learn::inference
+//! [`model_file`]: crate::learn::model_file
+//! [`Standardizer`]: crate::learn::Standardizer
+//! [`MlpConfig`]: crate::learn::MlpConfig
+//! [`MlpWeights`]: crate::learn::MlpWeights
+//! [`train`]: crate::learn::train
+//! [`Model`]: crate::learn::Model
+//! [`ModelMeta`]: crate::learn::ModelMeta
+//! [`Model::from_training`]: crate::learn::Model::from_training
+//! [`ModelMeta::extra`]: crate::learn::ModelMeta::extra
+//! [`Model::save`]: crate::learn::Model::save
+//! [`Model::load_from_bytes`]: crate::learn::Model::load_from_bytes
+//! [`Model::predict`]: crate::learn::Model::predict
 
 pub mod inference;
 pub mod model_file;

@@ -2,7 +2,9 @@
 //!
 //! Training runs in `f32` (about twice as fast as `f64` on the CPU, and ample for a network
 //! whose outputs seed a Newton-type shooting iteration); the best checkpoint is copied out
-//! as `f64` [`MlpWeights`] for the exact, allocation-free inference pass.
+//! as `f64` [`MlpWeights`] for the exact, allocation-free inference pass. The hidden tanh is
+//! a custom candle op (`tanh_f32`, a few ulp from the true tanh) because libm's `tanhf`
+//! took half of the training time.
 //!
 //! Determinism: candle's own random initialisation cannot be seeded, so the weights are
 //! drawn from the crate's [`Rng`] ([`MlpWeights::init`]), and the validation split and the
@@ -12,10 +14,12 @@
 //!
 //! Threads: with [`TrainOptions::threads`] set, the whole run executes inside a dedicated
 //! rayon pool of that many threads (`ThreadPool::install`). candle 0.9's CPU backend does
-//! its parallel work (the gemm matrix products) through rayon's *current* pool, so the pool
-//! bounds it; element-wise ops run on the calling thread. gemm splits a product into as many
-//! tasks as `RAYON_NUM_THREADS` or the number of cores says, and the pool runs those tasks
-//! on at most `threads` threads.
+//! its parallel work (the gemm matrix products) through rayon's *current* pool, and so does
+//! the tanh op on large tensors, so the pool bounds them; candle's other element-wise ops
+//! run on the calling thread. gemm splits a product into as many tasks as
+//! `RAYON_NUM_THREADS` or the number of cores says; the pool runs those tasks on at most
+//! `threads` threads. (Measured: `threads: Some(1)` keeps the process at 100 % of one core,
+//! `Some(2)` lets it use more.)
 
 use super::inference::{MAX_WIDTH, MlpWeights};
 use super::{LearnError, check_finite};
@@ -255,15 +259,105 @@ fn tensor_from_f64(v: &[f64], shape: &[usize], dtype: DType) -> candle_core::Res
     }
 }
 
-fn mlp_forward(layers: &[Linear], act: Activation, x: &Tensor) -> candle_core::Result<Tensor> {
+/// Single-precision tanh, accurate to a few ulp (Cephes' `tanhf`): an odd polynomial below
+/// 0.625, `1 - 2 / (exp(2|x|) + 1)` above, exactly +-1 beyond 9. libm's `tanhf` took half
+/// of the training time.
+#[inline]
+pub(crate) fn tanh_f32(x: f32) -> f32 {
+    let z = x.abs();
+    if z > 9.0 {
+        1.0f32.copysign(x)
+    } else if z >= 0.625 {
+        (1.0 - 2.0 / ((2.0 * z).exp() + 1.0)).copysign(x)
+    } else if z == 0.0 {
+        x
+    } else {
+        let s = x * x;
+        let p = (((-5.704_988_7e-3 * s + 2.063_909e-2) * s - 5.373_971_6e-2) * s + 1.333_144_2e-1)
+            * s
+            - 3.333_328e-1;
+        x + p * s * x
+    }
+}
+
+/// Elements per rayon task in [`FastTanh`]; smaller arrays stay on the calling thread.
+const TANH_CHUNK: usize = 16 * 1024;
+
+fn map_tanh<T: Copy + Send + Sync + Default>(v: &[T], f: fn(T) -> T) -> Vec<T> {
+    use rayon::prelude::*;
+    let mut out = vec![T::default(); v.len()];
+    if v.len() <= TANH_CHUNK {
+        out.iter_mut().zip(v).for_each(|(o, &x)| *o = f(x));
+    } else {
+        out.par_chunks_mut(TANH_CHUNK)
+            .zip(v.par_chunks(TANH_CHUNK))
+            .for_each(|(o, x)| o.iter_mut().zip(x).for_each(|(o, &x)| *o = f(x)));
+    }
+    out
+}
+
+/// tanh as a candle custom op: [`tanh_f32`] / [`inference::tanh`](super::inference::tanh)
+/// element-wise (in the current rayon pool for large tensors), gradient `1 - tanh^2` from the
+/// saved result. Used by training; [`CandleMlp`] keeps candle's own tanh as an independent
+/// reference.
+struct FastTanh;
+
+impl candle_core::CustomOp1 for FastTanh {
+    fn name(&self) -> &'static str {
+        "j2lambert-tanh"
+    }
+
+    fn cpu_fwd(
+        &self,
+        storage: &candle_core::CpuStorage,
+        layout: &candle_core::Layout,
+    ) -> candle_core::Result<(candle_core::CpuStorage, candle_core::Shape)> {
+        use candle_core::CpuStorage;
+        let (start, end) = layout
+            .contiguous_offsets()
+            .ok_or_else(|| candle_core::Error::Msg("tanh: non-contiguous input".into()))?;
+        let out = match storage {
+            CpuStorage::F32(v) => CpuStorage::F32(map_tanh(&v[start..end], tanh_f32)),
+            CpuStorage::F64(v) => CpuStorage::F64(map_tanh(&v[start..end], super::inference::tanh)),
+            _ => return Err(candle_core::Error::Msg("tanh: f32 or f64 only".into())),
+        };
+        Ok((out, layout.shape().clone()))
+    }
+
+    fn bwd(
+        &self,
+        _arg: &Tensor,
+        res: &Tensor,
+        grad_res: &Tensor,
+    ) -> candle_core::Result<Option<Tensor>> {
+        Ok(Some(grad_res.mul(&res.sqr()?.affine(-1.0, 1.0)?)?))
+    }
+}
+
+/// Which tanh a candle forward pass uses.
+#[derive(Clone, Copy)]
+enum TanhImpl {
+    /// candle's (libm) tanh.
+    Candle,
+    /// [`FastTanh`].
+    Fast,
+}
+
+fn mlp_forward(
+    layers: &[Linear],
+    act: Activation,
+    x: &Tensor,
+    tanh: TanhImpl,
+) -> candle_core::Result<Tensor> {
     let mut h = x.clone();
     let last = layers.len() - 1;
     for (l, layer) in layers.iter().enumerate() {
         h = layer.forward(&h)?;
         if l < last {
-            h = match act {
-                Activation::Tanh => h.tanh()?,
-                Activation::Relu => h.relu()?,
+            h = match (act, tanh) {
+                (Activation::Tanh, TanhImpl::Candle) => h.tanh()?,
+                (Activation::Tanh, TanhImpl::Fast) => h.contiguous()?.apply_op1(FastTanh)?,
+                (Activation::Relu, _) => h.relu()?,
             };
         }
     }
@@ -306,7 +400,7 @@ impl CandleMlp {
         }
         let rows = x.len() / self.inputs;
         let xt = tensor_from_f64(x, &[rows, self.inputs], self.dtype)?;
-        let y = mlp_forward(&self.layers, self.activation, &xt)?;
+        let y = mlp_forward(&self.layers, self.activation, &xt, TanhImpl::Candle)?;
         let y = y.to_dtype(DType::F64)?.flatten_all()?.to_vec1::<f64>()?;
         debug_assert_eq!(y.len(), rows * self.outputs);
         Ok(y)
@@ -510,13 +604,13 @@ fn train_inner(
             indicatif::ProgressDrawTarget::stderr(),
         );
         let style = indicatif::ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:30}] epoch {pos}/{len} {msg}",
+            "epoch {pos}/{len} [{bar:20}] {elapsed} {wide_msg}",
         )
         .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
         .progress_chars("=> ");
         bar.set_style(style);
         bar.set_message(format!(
-            "{config}, {n_train} train / {n_val} validation rows"
+            "{config}: {n_train} train, {n_val} validation rows"
         ));
         Some(bar)
     } else {
@@ -538,7 +632,7 @@ fn train_inner(
             gather(y, no, batch, &mut by);
             let xt = Tensor::from_slice(&bx, (batch.len(), ni), &dev)?;
             let yt = Tensor::from_slice(&by, (batch.len(), no), &dev)?;
-            let pred = mlp_forward(&layers, config.activation, &xt)?;
+            let pred = mlp_forward(&layers, config.activation, &xt, TanhImpl::Fast)?;
             let loss = candle_nn::loss::mse(&pred, &yt)?;
             opt.backward_step(&loss)?;
             sum += f64::from(loss.to_scalar::<f32>()?) * batch.len() as f64;
@@ -552,6 +646,7 @@ fn train_inner(
                 &layers,
                 config.activation,
                 &val_x.narrow(0, start_row, len)?,
+                TanhImpl::Fast,
             )?;
             let d = (pred - val_y.narrow(0, start_row, len)?)?;
             sq += f64::from(d.sqr()?.sum_all()?.to_scalar::<f32>()?);
@@ -579,7 +674,7 @@ fn train_inner(
         let best_epoch = best.as_ref().map_or(epoch, |b| b.0);
         if let Some(b) = &bar {
             b.set_message(format!(
-                "train {train_mse:.3e} val {validation_mse:.3e} (best {:.3e} @ {best_epoch})",
+                "train {train_mse:.3e}  val {validation_mse:.3e}  best {:.3e} @ {best_epoch}",
                 best.as_ref().map_or(validation_mse, |b| b.1)
             ));
             b.inc(1);
@@ -608,6 +703,47 @@ fn train_inner(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tanh_f32_matches_f64() {
+        let mut worst: f64 = 0.0;
+        for i in -200_000..=200_000 {
+            let x = i as f32 * 6.0e-5;
+            let (a, b) = (f64::from(tanh_f32(x)), f64::from(x).tanh());
+            if b != 0.0 {
+                worst = worst.max(((a - b) / b).abs());
+            }
+        }
+        for e in -40..2 {
+            let x = 10f32.powi(e);
+            let rel = (f64::from(tanh_f32(x)) / f64::from(x).tanh() - 1.0).abs();
+            worst = worst.max(rel);
+        }
+        assert!(
+            worst < 4.0 * f64::from(f32::EPSILON),
+            "worst relative error {worst:e}"
+        );
+        assert_eq!(tanh_f32(f32::INFINITY), 1.0);
+        assert_eq!(tanh_f32(-30.0), -1.0);
+        assert!(tanh_f32(f32::NAN).is_nan());
+    }
+
+    #[test]
+    fn fast_tanh_op_value_and_gradient() {
+        let v: Vec<f32> = (0..40_000).map(|i| (i as f32 - 20_000.0) * 3e-4).collect();
+        let x = Var::from_vec(v.clone(), (200, 200), &Device::Cpu).unwrap();
+        let y = x.as_tensor().apply_op1(FastTanh).unwrap();
+        let reference = x.as_tensor().tanh().unwrap();
+        let diff = (&y - &reference).unwrap().abs().unwrap().max_all().unwrap();
+        assert!(diff.to_scalar::<f32>().unwrap() < 1e-6);
+        let grads = y.sum_all().unwrap().backward().unwrap();
+        let g = grads.get(x.as_tensor()).unwrap().flatten_all().unwrap();
+        let g = g.to_vec1::<f32>().unwrap();
+        for (gi, xi) in g.iter().zip(&v).step_by(97) {
+            let t = f64::from(*xi).tanh();
+            assert!((f64::from(*gi) - (1.0 - t * t)).abs() < 1e-6);
+        }
+    }
 
     #[test]
     fn activation_strings() {
