@@ -3,9 +3,14 @@
 
 pub mod bodies;
 pub mod lambert;
+pub mod models;
 pub mod output;
 pub mod parse;
+pub mod progress;
 pub mod propagate;
+pub mod samples;
+pub mod train;
+pub mod validate;
 
 use clap::{Parser, Subcommand};
 
@@ -25,6 +30,14 @@ pub enum Command {
     Lambert(lambert::Args),
     /// List the built-in bodies and their constants.
     Bodies(bodies::Args),
+    /// Generate training samples (the paper's five-step method; nothing is solved).
+    Samples(samples::Args),
+    /// Train a guess model (IGG) for one body.
+    Train(train::Args),
+    /// List the model library: each body's network and where it was loaded from.
+    Models(models::Args),
+    /// Guess quality of a body's model on fresh samples (Keplerian vs network guess).
+    Validate(validate::Args),
 }
 
 /// Runs a parsed command line.
@@ -33,6 +46,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Propagate(a)) => propagate::run(&a),
         Some(Command::Lambert(a)) => lambert::run(&a),
         Some(Command::Bodies(a)) => bodies::run(&a),
+        Some(Command::Samples(a)) => samples::run(&a),
+        Some(Command::Train(a)) => train::run(&a),
+        Some(Command::Models(a)) => models::run(&a),
+        Some(Command::Validate(a)) => validate::run(&a),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;
@@ -40,4 +57,14 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
     }
+}
+
+/// A rayon pool of `threads` workers (all cores when `None`).
+pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+    if threads == Some(0) {
+        anyhow::bail!("--threads must be at least 1, got 0");
+    }
+    Ok(rayon::ThreadPoolBuilder::new()
+        .num_threads(threads.unwrap_or(0))
+        .build()?)
 }

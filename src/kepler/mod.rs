@@ -14,6 +14,7 @@
 pub mod elements;
 pub mod kepler_propagate;
 pub mod lambert;
+pub mod sensitivity;
 pub mod spherical;
 
 pub use elements::{
@@ -26,4 +27,5 @@ pub use lambert::{
     Branch, DEGENERATE_SIN, Direction, InfeasibleRevs, LambertError, LambertSet, LambertSolution,
     MAX_REVS_LIMIT, min_tof_s, solve_lambert, solve_lambert_branch,
 };
+pub use sensitivity::position_velocity_sensitivity;
 pub use spherical::{from_spherical, to_spherical};

@@ -1,0 +1,293 @@
+//! Sample forms: how a (departure, Keplerian guess, miss, tof) case becomes network inputs,
+//! and how the network's outputs become a velocity correction.
+//!
+//! `dv2-sph` is the paper's S_dv2-Sph (Yang et al. 2022, Eq. 7): inputs r0, v_d, drf each as
+//! (magnitude, azimuth, elevation) and tof (10 values); outputs dv0 as (magnitude, azimuth,
+//! elevation). Units km, km/s, s, rad. The magnitudes of the two small vectors, |drf| and |dv0|,
+//! span five orders of magnitude (a few m/s typically, km/s near degenerate geometry), so they
+//! enter as log10 of km and km/s — the paper's Sec. III.B names logarithms among its
+//! pretreatments; standardisation then happens in the model.
+//!
+//! Azimuth wrap-around: J2 gravity is symmetric about the spin axis, so a case and its copy
+//! rotated about z have the same solution rotated. We therefore evaluate every form in the frame
+//! rotated about z so that r0 has azimuth 0: each azimuth is measured from r0's azimuth and
+//! wrapped to [0, 2 pi). The r0 azimuth column is then identically 0 (kept so the form keeps the
+//! paper's 10 columns; its standard deviation of 0 standardises to a constant), the velocity's
+//! azimuth sits near pi/2 (prograde) or 3 pi/2 (retrograde), away from the cut at 0 (radially
+//! outward), and the predicted dv0 is rotated back. The remaining cut, in the azimuths of drf and
+//! dv0, is inherent to a spherical output; `dv2-rtn` avoids it.
+//!
+//! `dv2-rtn` (ours) is the same information in the departure orbit's local frame: unit vectors
+//! R = r0/|r0|, N = (r0 x v_d)/|r0 x v_d|, T = N x R. Inputs: |r0|/R_body, |v_d| / sqrt(mu/R_body),
+//! radial and transverse v_d components over |v_d|, the frame's z-components (R_z, T_z, N_z: the
+//! orientation relative to the equator that J2 sees), drf in (R, T, N) over R_body, and tof/T
+//! (T the Keplerian period of [r0, v_d]); 11 values. Outputs: dv0 in (R, T, N). It has no angles,
+//! hence no wrap. The signed small components are compressed with asinh: drf as
+//! asinh(drf_i / 10 km), dv0 as asinh(dv0_i / 1 m/s), linear below those scales and
+//! logarithmic above, so the loss weighs relative accuracy across the whole range.
+//!
+//! `dv2-lin` (ours) adds physics to `dv2-rtn`: three more inputs, the two-body linearised
+//! correction dv_lin = (d r_f / d v0)^-1 drf at [r0, v_d] (the first step of a Newton iteration
+//! with the Keplerian Jacobian, in (R, T, N), asinh-compressed like dv0), and the output becomes
+//! the residual dv0 - dv_lin. The network then learns only what J2 and the nonlinearity add to
+//! a cheap analytic step, instead of the inverse sensitivity matrix itself.
+
+use crate::Vector3;
+use crate::body::Body;
+use crate::kepler::to_spherical;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+
+/// The sample forms a model can be trained on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SampleForm {
+    /// The paper's S_dv2-Sph (10 inputs, 3 outputs).
+    #[serde(rename = "dv2-sph")]
+    Dv2Sph,
+    /// Local-frame form (11 inputs, 3 outputs), see the module doc.
+    #[serde(rename = "dv2-rtn")]
+    Dv2Rtn,
+    /// Local-frame form plus the two-body linearised correction (14 inputs, 3 outputs).
+    #[serde(rename = "dv2-lin")]
+    Dv2Lin,
+}
+
+impl SampleForm {
+    pub const ALL: [SampleForm; 3] = [SampleForm::Dv2Sph, SampleForm::Dv2Rtn, SampleForm::Dv2Lin];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleForm::Dv2Sph => "dv2-sph",
+            SampleForm::Dv2Rtn => "dv2-rtn",
+            SampleForm::Dv2Lin => "dv2-lin",
+        }
+    }
+
+    pub fn inputs(self) -> usize {
+        match self {
+            SampleForm::Dv2Sph => 10,
+            SampleForm::Dv2Rtn => 11,
+            SampleForm::Dv2Lin => 14,
+        }
+    }
+
+    pub const fn outputs(self) -> usize {
+        3
+    }
+}
+
+impl std::fmt::Display for SampleForm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for SampleForm {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        SampleForm::ALL
+            .into_iter()
+            .find(|f| f.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| format!("unknown sample form '{s}'; known: dv2-sph, dv2-rtn, dv2-lin"))
+    }
+}
+
+/// What the network sees of one leg: the departure position, the Keplerian guess, its J2 miss.
+#[derive(Clone, Copy, Debug)]
+pub struct GuessContext {
+    pub r0: Vector3<f64>,
+    pub v_d: Vector3<f64>,
+    /// rf - r_fd: target minus where v_d arrives under J2, km.
+    pub drf: Vector3<f64>,
+    pub tof_s: f64,
+}
+
+/// The two-body linearised correction (d r_f / d v0)^-1 drf at the Keplerian guess, km/s;
+/// NaN components when the sensitivity cannot be computed or is singular.
+pub fn linear_correction(body: &Body, ctx: &GuessContext) -> Vector3<f64> {
+    crate::kepler::position_velocity_sensitivity(body.mu_km3_s2, &ctx.r0, &ctx.v_d, ctx.tof_s)
+        .ok()
+        .and_then(|m| m.lu().solve(&ctx.drf))
+        .unwrap_or_else(|| Vector3::repeat(f64::NAN))
+}
+
+/// Scale of the asinh compression of drf components in `dv2-rtn`, km.
+const DRF_SCALE_KM: f64 = 10.0;
+/// Scale of the asinh compression of dv0 components in `dv2-rtn`, km/s.
+const DV_SCALE_KM_S: f64 = 1e-3;
+/// Floor of log10 magnitudes, so an exactly zero vector stays finite (1e-12 km or km/s).
+const LOG_FLOOR: f64 = -12.0;
+
+fn log_mag(m: f64) -> f64 {
+    m.log10().max(LOG_FLOOR)
+}
+
+/// Rotation about z by -angle (so a vector at azimuth `angle` lands at azimuth 0).
+fn rotate_z(v: &Vector3<f64>, angle: f64) -> Vector3<f64> {
+    let (s, c) = angle.sin_cos();
+    Vector3::new(c * v.x + s * v.y, -s * v.x + c * v.y, v.z)
+}
+
+fn wrap_tau(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU);
+    if w >= TAU { 0.0 } else { w }
+}
+
+/// Local orbital frame (R, T, N) of the departure state [r0, v].
+fn rtn(r0: &Vector3<f64>, v: &Vector3<f64>) -> [Vector3<f64>; 3] {
+    let r_hat = r0.normalize();
+    let n = r0.cross(v);
+    let n_hat = n / n.norm();
+    let t_hat = n_hat.cross(&r_hat);
+    [r_hat, t_hat, n_hat]
+}
+
+/// The raw (unstandardised) network inputs of `ctx` in `form`, written into `out`.
+pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mut [f64]) {
+    match form {
+        SampleForm::Dv2Sph => {
+            let phi = ctx.r0.y.atan2(ctx.r0.x);
+            let vecs = [ctx.r0, ctx.v_d, ctx.drf];
+            for (k, v) in vecs.iter().enumerate() {
+                let s = to_spherical(&rotate_z(v, phi));
+                out[3 * k] = if k == 2 { log_mag(s[0]) } else { s[0] };
+                out[3 * k + 1] = if k == 0 { 0.0 } else { wrap_tau(s[1]) };
+                out[3 * k + 2] = s[2];
+            }
+            out[9] = ctx.tof_s;
+        }
+        SampleForm::Dv2Lin => {
+            encode_inputs(SampleForm::Dv2Rtn, body, ctx, &mut out[..11]);
+            let lin = linear_correction(body, ctx);
+            let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
+            for (k, u) in [r_hat, t_hat, n_hat].iter().enumerate() {
+                out[11 + k] = (lin.dot(u) / DV_SCALE_KM_S).asinh();
+            }
+        }
+        SampleForm::Dv2Rtn => {
+            let rb = body.radius_km;
+            let vb = (body.mu_km3_s2 / rb).sqrt();
+            let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
+            let vmag = ctx.v_d.norm();
+            let r = ctx.r0.norm();
+            let energy = 0.5 * vmag * vmag - body.mu_km3_s2 / r;
+            let a = -body.mu_km3_s2 / (2.0 * energy);
+            let period = if a > 0.0 { body.period_s(a) } else { f64::NAN };
+            out[0] = r / rb;
+            out[1] = vmag / vb;
+            out[2] = ctx.v_d.dot(&r_hat) / vmag;
+            out[3] = ctx.v_d.dot(&t_hat) / vmag;
+            out[4] = r_hat.z;
+            out[5] = t_hat.z;
+            out[6] = n_hat.z;
+            out[7] = (ctx.drf.dot(&r_hat) / DRF_SCALE_KM).asinh();
+            out[8] = (ctx.drf.dot(&t_hat) / DRF_SCALE_KM).asinh();
+            out[9] = (ctx.drf.dot(&n_hat) / DRF_SCALE_KM).asinh();
+            out[10] = ctx.tof_s / period;
+        }
+    }
+}
+
+/// The raw network targets for a correction `dv0` (km/s) of the case `ctx`.
+pub fn encode_outputs(
+    form: SampleForm,
+    body: &Body,
+    ctx: &GuessContext,
+    dv0: &Vector3<f64>,
+) -> [f64; 3] {
+    match form {
+        SampleForm::Dv2Lin => {
+            let residual = dv0 - linear_correction(body, ctx);
+            encode_outputs(SampleForm::Dv2Rtn, body, ctx, &residual)
+        }
+        SampleForm::Dv2Sph => {
+            let phi = ctx.r0.y.atan2(ctx.r0.x);
+            let s = to_spherical(&rotate_z(dv0, phi));
+            [log_mag(s[0]), wrap_tau(s[1]), s[2]]
+        }
+        SampleForm::Dv2Rtn => {
+            let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
+            [r_hat, t_hat, n_hat].map(|u| (dv0.dot(&u) / DV_SCALE_KM_S).asinh())
+        }
+    }
+}
+
+/// The velocity correction (km/s, inertial frame) that raw network outputs stand for.
+pub fn decode_outputs(
+    form: SampleForm,
+    body: &Body,
+    ctx: &GuessContext,
+    out: &[f64; 3],
+) -> Vector3<f64> {
+    match form {
+        SampleForm::Dv2Lin => {
+            linear_correction(body, ctx) + decode_outputs(SampleForm::Dv2Rtn, body, ctx, out)
+        }
+        SampleForm::Dv2Sph => {
+            let phi = ctx.r0.y.atan2(ctx.r0.x);
+            let local = crate::kepler::from_spherical(&[10f64.powf(out[0]), out[1], out[2]]);
+            rotate_z(&local, -phi)
+        }
+        SampleForm::Dv2Rtn => {
+            let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
+            let c = out.map(|o| o.sinh() * DV_SCALE_KM_S);
+            r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
+        }
+    }
+}
+
+/// Inputs are usable: finite everywhere (an unbound or degenerate guess is not).
+pub fn inputs_finite(x: &[f64]) -> bool {
+    x.iter().all(|v| v.is_finite())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ctx() -> GuessContext {
+        GuessContext {
+            r0: Vector3::new(-3.0e5, 4.0e5, 1.0e4),
+            v_d: Vector3::new(-10.0, -7.0, 2.0),
+            drf: Vector3::new(120.0, -800.0, 35.0),
+            tof_s: 5.0e5,
+        }
+    }
+
+    #[test]
+    fn outputs_round_trip_in_every_form() {
+        let body = Body::builtin("jupiter").unwrap();
+        let c = ctx();
+        let dv = Vector3::new(-0.012, 0.004, -0.0021);
+        for form in SampleForm::ALL {
+            let enc = encode_outputs(form, &body, &c, &dv);
+            let back = decode_outputs(form, &body, &c, &enc);
+            assert!((back - dv).norm() < 1e-13 * dv.norm(), "{form}: {back:?}");
+            let mut x = vec![0.0; form.inputs()];
+            encode_inputs(form, &body, &c, &mut x);
+            assert!(inputs_finite(&x), "{form}: {x:?}");
+        }
+    }
+
+    #[test]
+    fn sph_form_is_invariant_under_rotation_about_z() {
+        let body = Body::builtin("jupiter").unwrap();
+        let c = ctx();
+        let rot = |v: &Vector3<f64>| rotate_z(v, 1.234);
+        let c2 = GuessContext {
+            r0: rot(&c.r0),
+            v_d: rot(&c.v_d),
+            drf: rot(&c.drf),
+            tof_s: c.tof_s,
+        };
+        let (mut a, mut b) = ([0.0; 10], [0.0; 10]);
+        encode_inputs(SampleForm::Dv2Sph, &body, &c, &mut a);
+        encode_inputs(SampleForm::Dv2Sph, &body, &c2, &mut b);
+        for k in 0..10 {
+            assert!((a[k] - b[k]).abs() < 1e-9 * (1.0 + a[k].abs()), "col {k}");
+        }
+        assert_eq!(a[1], 0.0);
+        assert!((0.0..TAU).contains(&a[4]));
+        assert!("dv2-sph".parse::<SampleForm>().is_ok() && "x".parse::<SampleForm>().is_err());
+    }
+}

@@ -1,0 +1,113 @@
+//! The intelligent guess generator (IGG, Yang et al. 2022, Sec. IV): a trained model of one body
+//! applied to a leg's Keplerian solution and its J2 miss, giving the velocity correction dv0.
+//!
+//! A [`GuessModel`] is a [`Model`] plus what its metadata says about its training: the body
+//! (constants must match the leg's), the sample form and the sampling box. A leg outside the box
+//! is flagged by [`GuessModel::in_training_range`]; the guess is still given.
+
+use super::LearnError;
+use super::features::{GuessContext, SampleForm, decode_outputs, encode_inputs, inputs_finite};
+use super::model_file::Model;
+use super::ranges::SampleRanges;
+use crate::Vector3;
+use crate::body::Body;
+
+/// A model ready to produce guesses, with the facts its metadata records.
+#[derive(Clone, Debug)]
+pub struct GuessModel {
+    pub model: Model,
+    pub body: Body,
+    pub form: SampleForm,
+    pub ranges: SampleRanges,
+}
+
+fn extra<T: serde::de::DeserializeOwned>(
+    model: &Model,
+    key: &str,
+    name: &str,
+) -> Result<T, LearnError> {
+    let v = model
+        .meta
+        .extra
+        .get(key)
+        .ok_or_else(|| LearnError::ModelFile {
+            file: name.to_string(),
+            message: format!("metadata has no '{key}' field"),
+        })?;
+    serde_json::from_value(v.clone()).map_err(|e| LearnError::ModelFile {
+        file: name.to_string(),
+        message: format!("metadata field '{key}': {e}"),
+    })
+}
+
+impl GuessModel {
+    /// Reads body, form and ranges from the model's metadata and checks they fit the network.
+    pub fn from_model(model: Model, name_for_errors: &str) -> Result<Self, LearnError> {
+        let body: Body = extra(&model, "body", name_for_errors)?;
+        let form: SampleForm = extra(&model, "form", name_for_errors)?;
+        let ranges: SampleRanges = extra(&model, "ranges", name_for_errors)?;
+        if model.inputs() != form.inputs() || model.outputs() != form.outputs() {
+            return Err(LearnError::ModelFile {
+                file: name_for_errors.to_string(),
+                message: format!(
+                    "form {form} needs {} inputs and {} outputs, the network has {} and {}",
+                    form.inputs(),
+                    form.outputs(),
+                    model.inputs(),
+                    model.outputs()
+                ),
+            });
+        }
+        Ok(GuessModel {
+            model,
+            body,
+            form,
+            ranges,
+        })
+    }
+
+    /// True when `body` has this model's constants (name aside).
+    pub fn matches_body(&self, body: &Body) -> bool {
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * a.abs().max(b.abs());
+        close(self.body.mu_km3_s2, body.mu_km3_s2)
+            && close(self.body.radius_km, body.radius_km)
+            && close(self.body.j2, body.j2)
+    }
+
+    /// The predicted correction dv0 (km/s), or None when the inputs are not finite (e.g. the
+    /// Keplerian guess is unbound) or the output is unusable.
+    pub fn correction(&self, ctx: &GuessContext) -> Option<Vector3<f64>> {
+        let mut x = [0.0; 16];
+        let n = self.form.inputs();
+        encode_inputs(self.form, &self.body, ctx, &mut x[..n]);
+        if !inputs_finite(&x[..n]) {
+            return None;
+        }
+        let mut y = [0.0; 3];
+        self.model.predict(&x[..n], &mut y);
+        let dv = decode_outputs(self.form, &self.body, ctx, &y);
+        dv.iter().all(|c| c.is_finite()).then_some(dv)
+    }
+
+    /// Whether the departure state [r0, v] and tof lie inside the box the model was trained
+    /// on (periapsis, apoapsis, inclination and tof in periods; a little slack at the edges).
+    pub fn in_training_range(&self, r0: &Vector3<f64>, v: &Vector3<f64>, tof_s: f64) -> bool {
+        let Ok(el) = crate::kepler::elements_from_state(self.body.mu_km3_s2, r0, v) else {
+            return false;
+        };
+        if !(el.e < 1.0 && el.a_km > 0.0) {
+            return false;
+        }
+        let r = self.body.radius_km;
+        let (rp, ra) = (el.a_km * (1.0 - el.e) / r, el.a_km * (1.0 + el.e) / r);
+        let g = &self.ranges;
+        let slack = 1.02;
+        let periods = tof_s / self.body.period_s(el.a_km);
+        rp >= g.rp_min_r / slack
+            && rp <= g.rp_max_r * slack
+            && ra <= g.ra_max_r * slack
+            && el.i_rad >= g.inc_min_rad - 0.01
+            && el.i_rad <= g.inc_max_rad + 0.01
+            && periods <= g.tof_max_periods * slack
+    }
+}

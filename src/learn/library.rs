@@ -1,0 +1,114 @@
+//! The model library: one guess model per body, searched in order
+//! `--models DIR`, then the user model directory, then the models built into the binary.
+//!
+//! A directory holds `<body>.safetensors` beside `<body>.json`. A file that fails to load is
+//! reported in [`ModelLibrary::problems`] and skipped, so one bad file never hides the others.
+
+use super::LearnError;
+use super::igg::GuessModel;
+use super::model_file::Model;
+use std::path::{Path, PathBuf};
+
+include!(concat!(env!("OUT_DIR"), "/builtin_models.rs"));
+
+/// Where a model was loaded from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ModelSource {
+    /// Compiled into the binary from the repository's models/.
+    Builtin,
+    /// A file in a directory (`--models` or the user model directory).
+    File(PathBuf),
+}
+
+impl std::fmt::Display for ModelSource {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelSource::Builtin => f.write_str("built-in"),
+            ModelSource::File(p) => write!(f, "{}", p.display()),
+        }
+    }
+}
+
+/// One loaded model and its origin.
+#[derive(Clone, Debug)]
+pub struct LibraryEntry {
+    pub name: String,
+    pub source: ModelSource,
+    pub guess: GuessModel,
+}
+
+/// Every usable model, first match per body name winning, and what failed to load.
+#[derive(Clone, Debug, Default)]
+pub struct ModelLibrary {
+    pub entries: Vec<LibraryEntry>,
+    pub problems: Vec<String>,
+}
+
+impl ModelLibrary {
+    /// Loads `dirs` in priority order (missing directories are skipped), then the built-ins.
+    pub fn load(dirs: &[PathBuf]) -> ModelLibrary {
+        let mut lib = ModelLibrary::default();
+        for dir in dirs {
+            lib.add_dir(dir);
+        }
+        for (stem, st, js) in BUILTIN_MODELS {
+            let name = format!("built-in model {stem}");
+            match Model::load_from_bytes(st, js, &name)
+                .and_then(|m| GuessModel::from_model(m, &name))
+            {
+                Ok(g) => lib.push(stem, ModelSource::Builtin, g),
+                Err(e) => lib.problems.push(e.to_string()),
+            }
+        }
+        lib
+    }
+
+    /// Only the models compiled into the binary.
+    pub fn builtin() -> ModelLibrary {
+        Self::load(&[])
+    }
+
+    fn push(&mut self, name: &str, source: ModelSource, guess: GuessModel) {
+        if !self.entries.iter().any(|e| e.name == name) {
+            self.entries.push(LibraryEntry {
+                name: name.to_string(),
+                source,
+                guess,
+            });
+        }
+    }
+
+    fn add_dir(&mut self, dir: &Path) {
+        let Ok(rd) = std::fs::read_dir(dir) else {
+            return;
+        };
+        let mut files: Vec<PathBuf> = rd
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.extension().is_some_and(|x| x == "safetensors"))
+            .collect();
+        files.sort();
+        for st in files {
+            let js = st.with_extension("json");
+            let stem = st
+                .file_stem()
+                .map(|s| s.to_string_lossy().to_lowercase())
+                .unwrap_or_default();
+            match load_pair(&st, &js) {
+                Ok(g) => self.push(&stem, ModelSource::File(st.clone()), g),
+                Err(e) => self.problems.push(e.to_string()),
+            }
+        }
+    }
+
+    /// The model for a body name (case-insensitive).
+    pub fn get(&self, body_name: &str) -> Option<&LibraryEntry> {
+        let key = body_name.to_ascii_lowercase();
+        self.entries.iter().find(|e| e.name == key)
+    }
+}
+
+/// Loads one `<stem>.safetensors` + `<stem>.json` pair as a guess model.
+pub fn load_pair(st: &Path, js: &Path) -> Result<GuessModel, LearnError> {
+    let m = Model::load(st, js)?;
+    GuessModel::from_model(m, &js.display().to_string())
+}

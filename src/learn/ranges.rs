@@ -1,0 +1,103 @@
+//! Sample ranges: the box of initial orbits and times of flight a model is trained on.
+//!
+//! Radii are in multiples of the body's equatorial radius R; angles in rad; tof in multiples
+//! of the initial orbit's Keplerian period T = 2 pi sqrt(a^3 / mu).
+//! Jupiter's are the paper's (Yang et al. 2022, Sec. V.A): rp in [5, 30] R, ra in [rp, 30] R,
+//! i in [0, pi], tof in (0, 10 T). The other bodies' defaults are ours: from just above the
+//! atmosphere or ring system out past the main moons, chosen so a transfer never grazes the body.
+
+use serde::{Deserialize, Serialize};
+
+/// The sampling box of one model.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SampleRanges {
+    /// Periapsis radius bounds, in body radii.
+    pub rp_min_r: f64,
+    pub rp_max_r: f64,
+    /// Upper bound of the apoapsis radius, in body radii (lower bound is the drawn rp).
+    pub ra_max_r: f64,
+    /// Inclination bounds, rad.
+    pub inc_min_rad: f64,
+    pub inc_max_rad: f64,
+    /// Time-of-flight bounds, in periods of the initial orbit.
+    pub tof_min_periods: f64,
+    pub tof_max_periods: f64,
+}
+
+/// Errors in a user-given range.
+#[derive(Debug, thiserror::Error, PartialEq)]
+#[error("sample range {field} = {value}: {why}")]
+pub struct RangeError {
+    pub field: &'static str,
+    pub value: f64,
+    pub why: &'static str,
+}
+
+impl SampleRanges {
+    /// The default box for a built-in body name (unknown names get Jupiter's shape of box).
+    pub fn default_for(body_name: &str) -> SampleRanges {
+        let (lo, hi) = match body_name {
+            "jupiter" => (5.0, 30.0),
+            "earth" => (1.05, 12.0),
+            "mars" => (1.1, 12.0),
+            "saturn" => (2.5, 25.0),
+            "uranus" => (2.0, 25.0),
+            "neptune" => (2.0, 20.0),
+            _ => (5.0, 30.0),
+        };
+        SampleRanges {
+            rp_min_r: lo,
+            rp_max_r: hi,
+            ra_max_r: hi,
+            inc_min_rad: 0.0,
+            inc_max_rad: std::f64::consts::PI,
+            tof_min_periods: 0.0,
+            tof_max_periods: 10.0,
+        }
+    }
+
+    /// Checks that the box is non-empty and physical.
+    pub fn validate(&self) -> Result<(), RangeError> {
+        let err = |field, value, why| Err(RangeError { field, value, why });
+        for (f, v) in [
+            ("rp_min_r", self.rp_min_r),
+            ("rp_max_r", self.rp_max_r),
+            ("ra_max_r", self.ra_max_r),
+            ("inc_min_rad", self.inc_min_rad),
+            ("inc_max_rad", self.inc_max_rad),
+            ("tof_min_periods", self.tof_min_periods),
+            ("tof_max_periods", self.tof_max_periods),
+        ] {
+            if !v.is_finite() {
+                return err(f, v, "must be finite");
+            }
+        }
+        if self.rp_min_r <= 1.0 {
+            return err(
+                "rp_min_r",
+                self.rp_min_r,
+                "must be above the surface (> 1 R)",
+            );
+        }
+        if self.rp_max_r < self.rp_min_r {
+            return err("rp_max_r", self.rp_max_r, "must be >= rp_min_r");
+        }
+        if self.ra_max_r < self.rp_max_r {
+            return err("ra_max_r", self.ra_max_r, "must be >= rp_max_r");
+        }
+        if self.inc_min_rad < 0.0 || self.inc_max_rad > std::f64::consts::PI {
+            return err("inc", self.inc_max_rad, "inclinations must lie in [0, pi]");
+        }
+        if self.inc_max_rad < self.inc_min_rad {
+            return err("inc_max_rad", self.inc_max_rad, "must be >= inc_min_rad");
+        }
+        if self.tof_min_periods < 0.0 || self.tof_max_periods <= self.tof_min_periods {
+            return err(
+                "tof_max_periods",
+                self.tof_max_periods,
+                "need 0 <= tof_min_periods < tof_max_periods",
+            );
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,195 @@
+//! Guess quality on fresh samples: the paper's Figs. 7 and 8 statistics (mean, standard
+//! deviation and maximum of the initial-velocity error per component and in norm, and of the
+//! terminal miss after J2 propagation) for the Keplerian guess and the network-corrected guess,
+//! overall and per revolution count; plus the mean absolute error of the network per spherical
+//! output component (magnitude km/s, azimuth rad, elevation rad), the paper's accuracy measure.
+
+use super::dataset::context;
+use super::igg::GuessModel;
+use super::samples::Sample;
+use crate::Vector3;
+use crate::body::Body;
+use crate::dynamics::{PropagationOptions, State, propagate};
+use crate::kepler::to_spherical;
+use serde::Serialize;
+
+/// Mean, population standard deviation, median and maximum of a list.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Stats {
+    pub mean: f64,
+    pub std: f64,
+    pub median: f64,
+    pub max: f64,
+}
+
+impl Stats {
+    pub fn of(values: &[f64]) -> Stats {
+        if values.is_empty() {
+            return Stats::default();
+        }
+        let n = values.len() as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let var = values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n;
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let m = sorted.len();
+        let median = if m % 2 == 1 {
+            sorted[m / 2]
+        } else {
+            0.5 * (sorted[m / 2 - 1] + sorted[m / 2])
+        };
+        Stats {
+            mean,
+            std: var.sqrt(),
+            median,
+            max: sorted
+                .iter()
+                .fold(f64::NEG_INFINITY, |a, &b| a.max(b.abs())),
+        }
+    }
+}
+
+/// Error statistics of one guess (Keplerian or network) over a group of samples.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct GuessErrors {
+    /// Components x, y, z of v0_true - v_guess, km/s (max is of the absolute value).
+    pub dv_components: [Stats; 3],
+    /// |v0_true - v_guess|, km/s.
+    pub dv_norm: Stats,
+    /// |rf - r_f(guess)| after J2 propagation of the guess, km.
+    pub miss_km: Stats,
+}
+
+/// One row of the validation table: a revolution count (or all of them).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ValidationRow {
+    /// `None` for the row over all samples.
+    pub revs: Option<u32>,
+    pub count: usize,
+    pub kepler: GuessErrors,
+    pub network: GuessErrors,
+    /// Mean absolute error of the predicted dv0 in spherical components
+    /// (magnitude km/s, azimuth rad wrapped to [-pi, pi], elevation rad).
+    pub mae_spherical: [f64; 3],
+    /// Samples whose network guess misses by less than the Keplerian one.
+    pub improved_fraction: f64,
+}
+
+/// The per-sample numbers everything else is computed from.
+#[derive(Clone, Debug)]
+struct Case {
+    revs: u32,
+    dv_kepler: Vector3<f64>,
+    miss_kepler: f64,
+    dv_net: Vector3<f64>,
+    miss_net: f64,
+    sph_err: [f64; 3],
+}
+
+fn sph_error(truth: &Vector3<f64>, pred: &Vector3<f64>) -> [f64; 3] {
+    let (a, b) = (to_spherical(truth), to_spherical(pred));
+    let daz = (a[1] - b[1] + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU)
+        - std::f64::consts::PI;
+    [(a[0] - b[0]).abs(), daz.abs(), (a[2] - b[2]).abs()]
+}
+
+fn evaluate(
+    body: &Body,
+    model: &GuessModel,
+    s: &Sample,
+    opts: &PropagationOptions,
+) -> Option<Case> {
+    let ctx = context(s);
+    let corr = model.correction(&ctx)?;
+    let v_g = s.v_d + corr;
+    let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
+    Some(Case {
+        revs: s.revs,
+        dv_kepler: s.dv0(),
+        miss_kepler: s.drf().norm(),
+        dv_net: s.v0 - v_g,
+        miss_net: (s.rf - end.state.r).norm(),
+        sph_err: sph_error(&s.dv0(), &corr),
+    })
+}
+
+fn errors(
+    cases: &[&Case],
+    dv: impl Fn(&Case) -> Vector3<f64>,
+    miss: impl Fn(&Case) -> f64,
+) -> GuessErrors {
+    let comp = |k: usize| Stats::of(&cases.iter().map(|c| dv(c)[k]).collect::<Vec<_>>());
+    GuessErrors {
+        dv_components: [comp(0), comp(1), comp(2)],
+        dv_norm: Stats::of(&cases.iter().map(|c| dv(c).norm()).collect::<Vec<_>>()),
+        miss_km: Stats::of(&cases.iter().map(|c| miss(c)).collect::<Vec<_>>()),
+    }
+}
+
+fn row(revs: Option<u32>, cases: &[&Case]) -> ValidationRow {
+    let n = cases.len().max(1) as f64;
+    let mut mae = [0.0; 3];
+    for c in cases {
+        for (m, e) in mae.iter_mut().zip(c.sph_err) {
+            *m += e / n;
+        }
+    }
+    ValidationRow {
+        revs,
+        count: cases.len(),
+        kepler: errors(cases, |c| c.dv_kepler, |c| c.miss_kepler),
+        network: errors(cases, |c| c.dv_net, |c| c.miss_net),
+        mae_spherical: mae,
+        improved_fraction: cases.iter().filter(|c| c.miss_net < c.miss_kepler).count() as f64 / n,
+    }
+}
+
+/// The validation table: one row over all samples, then one per revolution count present.
+/// Samples the model gives no guess for are counted in the second return value.
+pub fn validate_model(
+    model: &GuessModel,
+    samples: &[Sample],
+    opts: &PropagationOptions,
+) -> (Vec<ValidationRow>, usize) {
+    use rayon::prelude::*;
+    let body = &model.body;
+    let cases: Vec<Option<Case>> = samples
+        .par_iter()
+        .map(|s| evaluate(body, model, s, opts))
+        .collect();
+    let failed = cases.iter().filter(|c| c.is_none()).count();
+    let cases: Vec<Case> = cases.into_iter().flatten().collect();
+    let all: Vec<&Case> = cases.iter().collect();
+    let mut rows = vec![row(None, &all)];
+    let max_rev = cases.iter().map(|c| c.revs).max().unwrap_or(0);
+    for n in 0..=max_rev {
+        let group: Vec<&Case> = cases.iter().filter(|c| c.revs == n).collect();
+        if !group.is_empty() {
+            rows.push(row(Some(n), &group));
+        }
+    }
+    (rows, failed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stats_of_a_known_list() {
+        let s = Stats::of(&[1.0, -3.0, 2.0, 4.0]);
+        assert_eq!(s.mean, 1.0);
+        assert_eq!(s.median, 1.5);
+        assert_eq!(s.max, 4.0);
+        assert!((s.std - 6.5f64.sqrt()).abs() < 1e-15);
+        assert_eq!(Stats::of(&[]), Stats::default());
+    }
+
+    #[test]
+    fn spherical_error_wraps_azimuth() {
+        let a = Vector3::new(1.0, -1e-3, 0.0);
+        let b = Vector3::new(1.0, 1e-3, 0.0);
+        let e = sph_error(&a, &b);
+        assert!(e[1] < 2.1e-3, "{e:?}");
+    }
+}

@@ -1,0 +1,175 @@
+//! The five-step sample generator, sample files, features and the model library.
+
+use j2lambert::Body;
+use j2lambert::dynamics::{PropagationOptions, State, propagate};
+use j2lambert::kepler::{Branch, propagate_kepler};
+use j2lambert::learn::dataset::{Recipe, build_dataset, train_guess_model};
+use j2lambert::learn::features::SampleForm;
+use j2lambert::learn::library::ModelLibrary;
+use j2lambert::learn::network::{Activation, MlpConfig, TrainOptions};
+use j2lambert::learn::ranges::SampleRanges;
+use j2lambert::learn::sample_file::{SampleHeader, SampleWriter, read_samples};
+use j2lambert::learn::samples::{Sample, generate_range};
+use std::path::PathBuf;
+
+fn jupiter() -> Body {
+    Body::builtin("jupiter").unwrap()
+}
+
+fn temp_dir(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("j2l-test-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn samples(n: usize, seed: u64) -> Vec<Sample> {
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    generate_range(&body, &ranges, seed, 0, n, &PropagationOptions::default()).unwrap()
+}
+
+#[test]
+fn samples_obey_the_five_steps() {
+    let body = jupiter();
+    let opts = PropagationOptions::default();
+    let ranges = SampleRanges::default_for("jupiter");
+    for s in samples(40, 3) {
+        // Step 1: inside the box.
+        let r = s.r0.norm() / body.radius_km;
+        assert!((ranges.rp_min_r * 0.999..=ranges.ra_max_r * 1.001).contains(&r));
+        assert!(s.tof_s > 0.0 && s.tof_s < ranges.tof_max_periods * s.period_s);
+        // Step 2: rf is the J2 propagation of the true state.
+        let end = propagate(&body, &State::new(s.r0, s.v0), s.tof_s, &opts).unwrap();
+        assert_eq!(end.state.r, s.rf);
+        // Step 3: v_d solves the Keplerian problem r0 -> rf in tof with its N and branch.
+        let (rk, _) = propagate_kepler(body.mu_km3_s2, &s.r0, &s.v_d, s.tof_s).unwrap();
+        assert!(
+            (rk - s.rf).norm() < 1e-6 * s.rf.norm(),
+            "{}",
+            (rk - s.rf).norm()
+        );
+        assert_eq!(s.branch == Branch::Single, s.revs == 0);
+        // Step 4: r_fd is the J2 arrival of v_d.
+        let guess = propagate(&body, &State::new(s.r0, s.v_d), s.tof_s, &opts).unwrap();
+        assert_eq!(guess.state.r, s.r_fd);
+        // Step 5.
+        assert_eq!(s.dv0(), s.v0 - s.v_d);
+    }
+}
+
+#[test]
+fn generation_is_deterministic_for_any_thread_count() {
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    let opts = PropagationOptions::default();
+    let run = |threads| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| generate_range(&body, &ranges, 11, 5, 24, &opts).unwrap())
+    };
+    assert_eq!(run(1), run(2));
+    // A later chunk of the same run equals the same indices generated on their own.
+    let whole = generate_range(&body, &ranges, 11, 0, 29, &opts).unwrap();
+    assert_eq!(&whole[5..], &run(2)[..]);
+    assert_ne!(samples(3, 1), samples(3, 2));
+}
+
+#[test]
+fn sample_files_round_trip_in_both_formats_and_reject_damage() {
+    let dir = temp_dir("samples");
+    let s = samples(12, 5);
+    let header = SampleHeader {
+        body: jupiter(),
+        ranges: SampleRanges::default_for("jupiter"),
+        seed: 5,
+        count: s.len(),
+        rel_tol: 1e-12,
+        columns: vec![],
+        code_version: "test".into(),
+    };
+    for name in ["s.bin", "s.csv"] {
+        let path = dir.join(name);
+        let mut w = SampleWriter::create(&path, &header).unwrap();
+        w.write(&s[..5]).unwrap();
+        w.write(&s[5..]).unwrap();
+        assert_eq!(w.finish().unwrap(), 12);
+        let (h, back) = read_samples(&path).unwrap();
+        assert_eq!(h, header);
+        assert_eq!(back, s, "{name}");
+    }
+    let bin = std::fs::read(dir.join("s.bin")).unwrap();
+    std::fs::write(dir.join("cut.bin"), &bin[..bin.len() - 3]).unwrap();
+    let e = read_samples(&dir.join("cut.bin")).unwrap_err().to_string();
+    assert!(e.contains("cut.bin") && e.contains("truncated"), "{e}");
+    std::fs::write(dir.join("junk.bin"), b"hello world, not samples").unwrap();
+    let e = read_samples(&dir.join("junk.bin")).unwrap_err().to_string();
+    assert!(e.contains("junk.bin") && e.contains("magic"), "{e}");
+    let e = read_samples(&dir.join("missing.bin"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing.bin"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn every_form_encodes_every_sample_and_a_tiny_model_round_trips_through_the_library() {
+    let body = jupiter();
+    let s = samples(300, 9);
+    for form in SampleForm::ALL {
+        let d = build_dataset(form, &body, &s, 10.0);
+        assert_eq!(d.inputs, form.inputs());
+        assert_eq!(d.rows + d.dropped_nonfinite + d.dropped_outliers, s.len());
+        assert!(d.rows >= 290, "{form}: {} rows", d.rows);
+        assert!(d.x.iter().chain(&d.y).all(|v| v.is_finite()));
+    }
+    let recipe = Recipe {
+        body: body.clone(),
+        ranges: SampleRanges::default_for("jupiter"),
+        form: SampleForm::Dv2Lin,
+        config: MlpConfig {
+            inputs: 14,
+            outputs: 3,
+            hidden_layers: 2,
+            width: 16,
+            activation: Activation::Tanh,
+        },
+        options: TrainOptions {
+            epochs: 30,
+            batch_size: 64,
+            seed: 1,
+            threads: Some(1),
+            ..TrainOptions::default()
+        },
+        max_dv_km_s: 0.5,
+        sample_seed: 9,
+        sample_seconds: 0.0,
+    };
+    let (guess, result) = train_guess_model(&recipe, &s).unwrap();
+    let first = result.history.first().unwrap().validation_mse;
+    assert!(result.best_validation_mse < first, "loss must fall");
+    let dir = temp_dir("library");
+    guess.model.save(&dir, "jupiter").unwrap();
+    std::fs::write(dir.join("broken.safetensors"), b"nope").unwrap();
+    std::fs::write(dir.join("broken.json"), b"{}").unwrap();
+    let lib = ModelLibrary::load(std::slice::from_ref(&dir));
+    let e = lib.get("Jupiter").expect("loaded from the directory");
+    assert!(e.source.to_string().contains("jupiter.safetensors"));
+    assert!(e.guess.matches_body(&body));
+    assert_eq!(e.guess.form, SampleForm::Dv2Lin);
+    assert!(
+        lib.problems.iter().any(|p| p.contains("broken")),
+        "{:?}",
+        lib.problems
+    );
+    let ctx = j2lambert::learn::dataset::context(&s[0]);
+    let a = guess.correction(&ctx).unwrap();
+    let b = e.guess.correction(&ctx).unwrap();
+    assert_eq!(a, b, "a reloaded model predicts bit for bit the same");
+    assert!(e.guess.in_training_range(&s[0].r0, &s[0].v0, s[0].tof_s));
+    let far = s[0].r0 * 10.0;
+    assert!(!e.guess.in_training_range(&far, &s[0].v0, s[0].tof_s));
+    let _ = std::fs::remove_dir_all(&dir);
+}
