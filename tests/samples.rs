@@ -145,7 +145,7 @@ fn every_form_encodes_every_sample_and_a_tiny_model_round_trips_through_the_libr
         },
         max_dv_km_s: 0.5,
         sample_seed: 9,
-        sample_seconds: 0.0,
+        sample_seconds: None,
     };
     let (guess, result) = train_guess_model(&recipe, &s).unwrap();
     let first = result.history.first().unwrap().validation_mse;

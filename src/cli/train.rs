@@ -25,8 +25,8 @@ pub struct Args {
     /// Output directory; writes <body>.safetensors and <body>.json.
     #[arg(long, default_value = "models")]
     pub out: PathBuf,
-    /// Sample form.
-    #[arg(long, default_value = "dv2-sph")]
+    /// Sample form: dv2-lin (ours, the default), dv2-rtn, or the paper's dv2-sph.
+    #[arg(long, default_value = "dv2-lin")]
     pub form: SampleForm,
     /// Hidden layers.
     #[arg(long, default_value_t = 4)]
@@ -38,7 +38,7 @@ pub struct Args {
     #[arg(long, default_value = "tanh")]
     pub activation: Activation,
     /// Training epochs.
-    #[arg(long, default_value_t = 300)]
+    #[arg(long, default_value_t = 200)]
     pub epochs: usize,
     /// Minibatch size.
     #[arg(long, default_value_t = 1024)]
@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                     args.body.name
                 );
             }
-            (samples, header.ranges, header.seed, 0.0)
+            (samples, header.ranges, header.seed, None)
         }
         None => {
             let ranges = args.ranges.ranges(&args.body)?;
@@ -100,16 +100,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 samples,
                 ranges,
                 args.sample_seed,
-                t0.elapsed().as_secs_f64(),
+                Some(t0.elapsed().as_secs_f64()),
             )
         }
     };
-    eprintln!(
-        "{} samples of {} ({:.1} s)",
-        samples.len(),
-        args.body.name,
-        sample_seconds
-    );
+    eprintln!("{} samples of {}", samples.len(), args.body.name);
     let recipe = Recipe {
         body: args.body.clone(),
         ranges,

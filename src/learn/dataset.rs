@@ -86,7 +86,8 @@ pub struct Recipe {
     pub options: TrainOptions,
     pub max_dv_km_s: f64,
     pub sample_seed: u64,
-    pub sample_seconds: f64,
+    /// Wall time of sample generation, when this run generated them.
+    pub sample_seconds: Option<f64>,
 }
 
 /// Standardises, trains and wraps the result as a guess model with full metadata.
