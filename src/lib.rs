@@ -3,7 +3,7 @@
 //! neural network", JGCD 2022.
 //!
 //! Layers, bottom to top (a module imports only from those above it in this list):
-//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`cli`].
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`solve`] -> [`cli`].
 
 /// Central bodies (mu, R, J2) and the built-in table.
 pub mod body;
@@ -15,6 +15,8 @@ pub mod dynamics;
 pub mod kepler;
 /// Seeded, reproducible random numbers.
 pub mod rng;
+/// J2-perturbed Lambert solvers (sn, hl) on a common leg / solution / shooting core.
+pub mod solve;
 
 pub use body::{Body, BodyError};
 pub use nalgebra::{Matrix3, Matrix6, Vector3};

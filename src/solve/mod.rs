@@ -1,0 +1,203 @@
+//! J2-perturbed Lambert solvers: given r0, rf, tof, a revolution count N and a branch, find v0
+//! so that [r0, v0] propagated under two-body + J2 gravity for tof arrives at rf.
+//!
+//! One method per file, all returning the same
+//! [`Solution`](crate::solve::Solution) and sharing the pieces of
+//! [`shooting`](crate::solve::shooting):
+//! - [`leg`](crate::solve::leg): the problem ([`Leg`](crate::solve::Leg)) and its checks
+//!   ([`Leg::validate`](crate::solve::Leg::validate), [`LegError`](crate::solve::LegError)).
+//! - [`shooting`](crate::solve::shooting): counted propagations and Lambert solves, the
+//!   best-iterate record, the forward-difference and variational Jacobians, the plain Newton
+//!   loop and the verification that ends every solve.
+//! - [`sn`](crate::solve::sn): Newton shooting from the Keplerian solution,
+//!   forward-difference Jacobian (Yang et al. 2022, Sec. II.B) — the baseline `sn`.
+//! - [`hl`](crate::solve::hl): homotopic perturbed Lambert in virtual-target form (after
+//!   Yang, Luo, Zhang & Tang, JGCD 2015) — the baseline `hl`.
+//!
+//! Adding a method (e.g. one that starts from a neural-network guess): a `Method` variant, a
+//! file with `pub fn solve(leg, opts) -> Result<Solution, SolveError>` that drives a
+//! [`Shooter`](crate::solve::shooting::Shooter) — [`Shooter::newton`](crate::solve::shooting::Shooter::newton)
+//! from its own starting velocity, then [`Shooter::finish`](crate::solve::shooting::Shooter::finish)
+//! with that velocity as `guess_v0` — and an arm in [`solve`](crate::solve::solve()).
+//!
+//! Contract of every method (see [`solve`](crate::solve::solve())):
+//! - `Err` only for a leg that fails [`Leg::validate`](crate::solve::Leg::validate) or a
+//!   Keplerian start that cannot be solved; not converging is `Ok` with `converged = false`
+//!   and a [`Solution::message`](crate::solve::Solution::message).
+//! - `converged` is true only when the verification propagation of the returned `v0`, at the
+//!   leg's propagation options
+//!   ([`SolveOptions::propagation`](crate::solve::SolveOptions::propagation)), misses rf by
+//!   less than [`SolveOptions::tol_km`](crate::solve::SolveOptions::tol_km). The returned
+//!   `v0` is the best iterate (smallest miss), not the last one. A propagation error or a
+//!   non-finite state inside the iteration ends it (hl instead rejects such a trial).
+//! - Counters: `propagations` counts every plain J2 propagation (finite-difference ones and the
+//!   verification included), `stm_propagations` those with the STM or velocity partials,
+//!   `kepler_solves` every Keplerian Lambert call.
+
+pub mod hl;
+pub mod leg;
+pub mod shooting;
+pub mod sn;
+
+pub use leg::{Leg, LegError, branches_for};
+
+use crate::Vector3;
+use crate::dynamics::PropagationOptions;
+use crate::kepler::{Branch, LambertError};
+use std::fmt;
+use std::str::FromStr;
+
+/// A solution method.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Method {
+    /// Newton shooting from the Keplerian solution, forward-difference Jacobian ([`sn`]).
+    Sn,
+    /// Homotopic perturbed Lambert, virtual-target form ([`hl`]).
+    Hl,
+}
+
+impl Method {
+    /// Every method, in display order.
+    pub const ALL: &'static [Method] = &[Method::Sn, Method::Hl];
+
+    /// The method's iteration cap when [`SolveOptions::max_iterations`] is `None`
+    /// (Yang et al. 2022, Table 5).
+    pub fn default_max_iterations(self) -> usize {
+        match self {
+            Method::Sn => sn::MAX_ITERATIONS,
+            Method::Hl => hl::MAX_ITERATIONS,
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Method::Sn => "sn",
+            Method::Hl => "hl",
+        })
+    }
+}
+
+impl FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let key = s.trim().to_ascii_lowercase();
+        Method::ALL
+            .iter()
+            .copied()
+            .find(|m| m.to_string() == key)
+            .ok_or_else(|| {
+                let known: Vec<String> = Method::ALL.iter().map(|m| m.to_string()).collect();
+                format!("unknown method '{s}'; known methods: {}", known.join(", "))
+            })
+    }
+}
+
+/// Tolerance, iteration cap and propagation settings of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SolveOptions {
+    /// Converged when the verification propagation misses rf by less than this, km
+    /// (default 0.001 km, Yang et al. 2022, Table 5).
+    pub tol_km: f64,
+    /// Iteration cap; `None` takes the method's (sn 2000, hl 10000).
+    pub max_iterations: Option<usize>,
+    /// Integration settings of every propagation, the verification included.
+    pub propagation: PropagationOptions,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            tol_km: 1e-3,
+            max_iterations: None,
+            propagation: PropagationOptions::default(),
+        }
+    }
+}
+
+impl SolveOptions {
+    /// The iteration cap that applies to `method`.
+    pub fn cap(&self, method: Method) -> usize {
+        self.max_iterations
+            .unwrap_or_else(|| method.default_max_iterations())
+    }
+}
+
+/// The outcome of one solve, converged or not.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solution {
+    /// The method that produced it.
+    pub method: Method,
+    /// The leg's branch.
+    pub branch: Branch,
+    /// Whether the verification miss is below the tolerance.
+    pub converged: bool,
+    /// Best iterate: departure velocity, km/s.
+    pub v0: Vector3<f64>,
+    /// Arrival velocity of `v0`'s verification propagation, km/s.
+    pub vf: Vector3<f64>,
+    /// |r(tof) - rf| of `v0`'s verification propagation, km (infinite if it failed).
+    pub miss_km: f64,
+    /// Iterations made (corrections tried; 0 when the starting velocity already meets the
+    /// tolerance).
+    pub iterations: usize,
+    /// Plain J2 propagations, finite-difference and verification ones included.
+    pub propagations: usize,
+    /// Propagations with the STM or the velocity partials.
+    pub stm_propagations: usize,
+    /// Keplerian Lambert solves.
+    pub kepler_solves: usize,
+    /// Wall-clock time of the solve, s.
+    pub seconds: f64,
+    /// Smallest radius along `v0`'s verification arc, km.
+    pub min_radius_km: f64,
+    /// Whether that arc passes below the body's reference radius.
+    pub impact: bool,
+    /// Terminal miss of the current iterate after each iteration, km, starting with the
+    /// starting velocity's (so `iterations + 1` entries when every step was propagated).
+    pub residual_history: Vec<f64>,
+    /// The Keplerian Lambert solution of the leg (same N, branch and direction), km/s.
+    pub kepler_v0: Vector3<f64>,
+    /// The velocity the iteration started from, km/s (the Keplerian one for sn and hl).
+    pub guess_v0: Vector3<f64>,
+    /// Why it did not converge (iteration cap with the residual, divergence, non-finite state,
+    /// propagation failure, homotopy stalled by infeasible Keplerian problems, ...); for a
+    /// converged solution, `None` unless the arc passes below the surface (a warning).
+    pub message: Option<String>,
+}
+
+/// Why a solve could not start.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum SolveError {
+    /// The leg failed [`Leg::validate`].
+    #[error("invalid leg: {0}")]
+    Leg(LegError),
+    /// The Keplerian Lambert problem of the leg has no solution the solver could find.
+    #[error("the Keplerian start failed: {0}")]
+    Kepler(LambertError),
+}
+
+// Written out rather than `#[from]`, which would also make the inner error the `source` and
+// print its message twice in an error chain.
+impl From<LegError> for SolveError {
+    fn from(e: LegError) -> Self {
+        SolveError::Leg(e)
+    }
+}
+
+impl From<LambertError> for SolveError {
+    fn from(e: LambertError) -> Self {
+        SolveError::Kepler(e)
+    }
+}
+
+/// Solves `leg` with `method` (see the module documentation for the contract).
+pub fn solve(leg: &Leg, method: Method, opts: &SolveOptions) -> Result<Solution, SolveError> {
+    leg.validate()?;
+    match method {
+        Method::Sn => sn::solve(leg, opts),
+        Method::Hl => hl::solve(leg, opts),
+    }
+}

@@ -1,0 +1,429 @@
+//! Shared pieces of the shooting solvers: counted J2 propagations and Keplerian Lambert
+//! solves, the best-iterate record, the forward-difference and variational Jacobians of the
+//! terminal position with respect to v0, the plain Newton loop, and the verification that
+//! turns an iteration into a [`Solution`].
+//!
+//! Sources: the Newton shooting of Yang, Li, Feng & Vasile (JGCD 2022), Sec. II.B, Eqs. (2)–(4):
+//! `H_i = d r_f / d v_0` at the i-th iterate, `Δv_i = H_i^{-1} (r_f - r_i)`,
+//! `v_{i+1} = v_i + Δv_i`, with `H_i` by forward differences of `δv = 1e-6` km/s in each
+//! component (3 extra propagations per iteration); the variational alternative
+//! (`dynamics::propagate_with_velocity_partials`, one propagation with 18 extra equations)
+//! is offered for methods that want an exact Jacobian.
+//!
+//! Choices:
+//! - A method drives a [`Shooter`]: it asks it for Keplerian solves ([`Shooter::keplerian`],
+//!   [`Shooter::lambert`]) and propagations ([`Shooter::evaluate`], [`Shooter::fd_jacobian`],
+//!   [`Shooter::evaluate_with_partials`]), which count themselves and keep the best iterate
+//!   (smallest miss) seen; it records the residual history itself ([`Shooter::record`]); at
+//!   the end [`Shooter::finish`] verifies the best iterate and builds the [`Solution`].
+//! - Verification: a propagation of the best iterate's v0 at [`SolveOptions::propagation`].
+//!   When the iterate was itself obtained by a plain [`propagate()`] at those very options (the
+//!   case of sn and hl), that propagation *is* the verification — the integrator is
+//!   deterministic, so propagating the same v0 again would return the same bits — and it is
+//!   reused rather than repeated. An iterate from a propagation with partials, or at other
+//!   options ([`Shooter::iteration_propagation`], for methods that iterate at a looser
+//!   tolerance), is propagated afresh, and that propagation is counted.
+//! - The Newton loop ([`Shooter::newton`]) is the paper's, without step control: it ends on
+//!   convergence, at the cap, on a singular or non-finite Jacobian or step, on a propagation
+//!   error, or when the miss exceeds [`DIVERGED_FACTOR`] times the larger of the starting miss
+//!   and |rf| (the iterate has left the region of the problem; such arcs are hyperbolic escapes
+//!   or collisions, and going on only burns propagations).
+
+use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use crate::Vector3;
+use crate::dynamics::{
+    Propagation, PropagationError, PropagationOptions, State, propagate,
+    propagate_with_velocity_partials,
+};
+use crate::kepler::{LambertError, LambertSolution};
+use nalgebra::Matrix3;
+use std::time::Instant;
+
+/// Forward-difference step of the Jacobian, km/s (Yang et al. 2022, Sec. II.B).
+pub const FD_STEP_KM_S: f64 = 1e-6;
+
+/// The Newton loop stops as diverged when the miss exceeds this many times the larger of the
+/// starting miss and |rf|.
+pub const DIVERGED_FACTOR: f64 = 100.0;
+
+/// How the Newton loop gets `H = d r_f / d v_0`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Jacobian {
+    /// Forward differences with this step in each velocity component, km/s: 3 extra plain
+    /// propagations per iteration.
+    ForwardDifference { dv_km_s: f64 },
+    /// Variational equations: each iterate is one propagation with velocity partials.
+    VelocityPartials,
+}
+
+/// One propagated velocity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Iterate {
+    /// Departure velocity, km/s.
+    pub v0: Vector3<f64>,
+    /// Its J2 propagation over the leg's time of flight.
+    pub propagation: Propagation,
+    /// `r(tof) - rf`, km.
+    pub deviation: Vector3<f64>,
+    /// `|deviation|`, km.
+    pub miss_km: f64,
+    /// The options of the plain propagation that produced it; `None` when it came with partials.
+    plain_at: Option<PropagationOptions>,
+}
+
+/// Why an iteration ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Stop {
+    /// The miss went below the tolerance.
+    Converged,
+    /// The iteration cap was reached.
+    CapReached { cap: usize },
+    /// The miss grew beyond [`DIVERGED_FACTOR`] times its scale.
+    Diverged { miss_km: f64, limit_km: f64 },
+    /// A state, a Jacobian or a step was not finite.
+    NonFinite { what: String },
+    /// The Jacobian could not be inverted.
+    Singular,
+    /// A propagation failed.
+    Propagation(PropagationError),
+    /// A method-specific reason, already worded.
+    Other(String),
+}
+
+impl Stop {
+    /// Words for a [`Solution::message`]; `best_miss_km` is the best miss reached.
+    pub fn describe(&self, best_miss_km: f64, tol_km: f64) -> String {
+        match self {
+            Stop::Converged => format!(
+                "the iteration met the tolerance ({tol_km} km), best miss {best_miss_km} km"
+            ),
+            Stop::CapReached { cap } => format!(
+                "not converged: reached the iteration cap ({cap}) with residual {best_miss_km} km \
+                 (tolerance {tol_km} km)"
+            ),
+            Stop::Diverged { miss_km, limit_km } => format!(
+                "diverged: the miss grew to {miss_km} km (limit {limit_km} km); best miss \
+                 {best_miss_km} km"
+            ),
+            Stop::NonFinite { what } => {
+                format!("not converged: non-finite {what}; best miss {best_miss_km} km")
+            }
+            Stop::Singular => {
+                format!("not converged: singular Jacobian d rf / d v0; best miss {best_miss_km} km")
+            }
+            Stop::Propagation(e) => {
+                format!("not converged: {e}; best miss {best_miss_km} km")
+            }
+            Stop::Other(s) => format!("not converged: {s}; best miss {best_miss_km} km"),
+        }
+    }
+}
+
+/// Counted propagations and Lambert solves on one leg, with the best iterate seen.
+#[derive(Debug)]
+pub struct Shooter<'a> {
+    /// The leg (validated by the caller).
+    pub leg: &'a Leg,
+    /// Tolerance, cap and verification propagation settings.
+    pub opts: &'a SolveOptions,
+    /// Propagation settings inside the iteration (default: `opts.propagation`).
+    pub iteration_propagation: PropagationOptions,
+    /// Plain J2 propagations so far.
+    pub propagations: usize,
+    /// Propagations with partials so far.
+    pub stm_propagations: usize,
+    /// Keplerian Lambert solves so far.
+    pub kepler_solves: usize,
+    /// Iterations so far (the methods advance it).
+    pub iterations: usize,
+    /// Residual history (the methods record it).
+    pub history: Vec<f64>,
+    best: Option<Iterate>,
+    started: Instant,
+}
+
+impl<'a> Shooter<'a> {
+    /// Starts the clock on a solve of `leg`.
+    pub fn new(leg: &'a Leg, opts: &'a SolveOptions) -> Self {
+        Shooter {
+            leg,
+            opts,
+            iteration_propagation: opts.propagation,
+            propagations: 0,
+            stm_propagations: 0,
+            kepler_solves: 0,
+            iterations: 0,
+            history: Vec::new(),
+            best: None,
+            started: Instant::now(),
+        }
+    }
+
+    /// The best iterate so far.
+    pub fn best(&self) -> Option<&Iterate> {
+        self.best.as_ref()
+    }
+
+    /// The leg's Keplerian Lambert solution (to rf), counted.
+    pub fn keplerian(&mut self) -> Result<LambertSolution, SolveError> {
+        let rf = self.leg.rf;
+        self.lambert(&rf).map_err(|e| match e {
+            LambertError::NoConvergence { .. } => SolveError::Kepler(e),
+            other => SolveError::Leg(self.leg.lambert_error(other)),
+        })
+    }
+
+    /// A Keplerian Lambert solution from r0 to `target` with the leg's N, branch, direction
+    /// and normal, counted.
+    pub fn lambert(&mut self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
+        self.kepler_solves += 1;
+        self.leg.lambert_to(target)
+    }
+
+    /// Appends the current iterate's miss to the residual history.
+    pub fn record(&mut self, miss_km: f64) {
+        self.history.push(miss_km);
+    }
+
+    fn deviation(&self, p: &Propagation) -> Result<(Vector3<f64>, f64), Stop> {
+        let s = &p.state;
+        if !(s.r.iter().chain(s.v.iter()).all(|c| c.is_finite())) {
+            return Err(Stop::NonFinite {
+                what: "terminal state".into(),
+            });
+        }
+        let d = s.r - self.leg.rf;
+        Ok((d, d.norm()))
+    }
+
+    fn consider(&mut self, it: &Iterate) {
+        if self.best.as_ref().is_none_or(|b| it.miss_km < b.miss_km) {
+            self.best = Some(it.clone());
+        }
+    }
+
+    fn plain(&mut self, v0: &Vector3<f64>) -> Result<Propagation, Stop> {
+        if !v0.iter().all(|c| c.is_finite()) {
+            return Err(Stop::NonFinite {
+                what: "departure velocity".into(),
+            });
+        }
+        self.propagations += 1;
+        let s0 = State::new(self.leg.r0, *v0);
+        propagate(
+            &self.leg.body,
+            &s0,
+            self.leg.tof_s,
+            &self.iteration_propagation,
+        )
+        .map_err(Stop::Propagation)
+    }
+
+    /// Propagates `v0` (counted) and returns it as an iterate; keeps it if it is the best.
+    pub fn evaluate(&mut self, v0: Vector3<f64>) -> Result<Iterate, Stop> {
+        let propagation = self.plain(&v0)?;
+        let (deviation, miss_km) = self.deviation(&propagation)?;
+        let it = Iterate {
+            v0,
+            propagation,
+            deviation,
+            miss_km,
+            plain_at: Some(self.iteration_propagation),
+        };
+        self.consider(&it);
+        Ok(it)
+    }
+
+    /// Propagates `v0` with the velocity partials (counted) and returns the iterate with
+    /// `H = d r_f / d v_0`; keeps it if it is the best.
+    pub fn evaluate_with_partials(
+        &mut self,
+        v0: Vector3<f64>,
+    ) -> Result<(Iterate, Matrix3<f64>), Stop> {
+        if !v0.iter().all(|c| c.is_finite()) {
+            return Err(Stop::NonFinite {
+                what: "departure velocity".into(),
+            });
+        }
+        self.stm_propagations += 1;
+        let s0 = State::new(self.leg.r0, v0);
+        let (propagation, block) = propagate_with_velocity_partials(
+            &self.leg.body,
+            &s0,
+            self.leg.tof_s,
+            &self.iteration_propagation,
+        )
+        .map_err(Stop::Propagation)?;
+        let (deviation, miss_km) = self.deviation(&propagation)?;
+        let h = block.fixed_view::<3, 3>(0, 0).into_owned();
+        let it = Iterate {
+            v0,
+            propagation,
+            deviation,
+            miss_km,
+            plain_at: None,
+        };
+        self.consider(&it);
+        Ok((it, h))
+    }
+
+    /// `H = d r_f / d v_0` at `at` by forward differences of `dv_km_s` (3 counted propagations).
+    pub fn fd_jacobian(&mut self, at: &Iterate, dv_km_s: f64) -> Result<Matrix3<f64>, Stop> {
+        let mut h = Matrix3::zeros();
+        for j in 0..3 {
+            let mut v = at.v0;
+            v[j] += dv_km_s;
+            let p = self.plain(&v)?;
+            let col = (p.state.r - at.propagation.state.r) / dv_km_s;
+            if !col.iter().all(|c| c.is_finite()) {
+                return Err(Stop::NonFinite {
+                    what: "Jacobian column".into(),
+                });
+            }
+            h.set_column(j, &col);
+        }
+        Ok(h)
+    }
+
+    /// The plain Newton loop of Yang et al. 2022, Eq. (3), from `v_start`, at most `cap`
+    /// iterations: records the residual history (starting with `v_start`'s miss) and returns
+    /// why it stopped.
+    pub fn newton(&mut self, v_start: Vector3<f64>, jacobian: Jacobian, cap: usize) -> Stop {
+        let step =
+            |sh: &mut Self, v: Vector3<f64>| -> Result<(Iterate, Option<Matrix3<f64>>), Stop> {
+                match jacobian {
+                    Jacobian::ForwardDifference { .. } => Ok((sh.evaluate(v)?, None)),
+                    Jacobian::VelocityPartials => {
+                        let (it, h) = sh.evaluate_with_partials(v)?;
+                        Ok((it, Some(h)))
+                    }
+                }
+            };
+        let (mut cur, mut h_cur) = match step(self, v_start) {
+            Ok(x) => x,
+            Err(stop) => return stop,
+        };
+        self.record(cur.miss_km);
+        let limit_km = DIVERGED_FACTOR * cur.miss_km.max(self.leg.rf.norm());
+        loop {
+            if cur.miss_km < self.opts.tol_km {
+                return Stop::Converged;
+            }
+            if self.iterations >= cap {
+                return Stop::CapReached { cap };
+            }
+            let h = match (jacobian, h_cur) {
+                (Jacobian::ForwardDifference { dv_km_s }, _) => {
+                    match self.fd_jacobian(&cur, dv_km_s) {
+                        Ok(h) => h,
+                        Err(stop) => return stop,
+                    }
+                }
+                (Jacobian::VelocityPartials, Some(h)) => h,
+                (Jacobian::VelocityPartials, None) => return Stop::Singular,
+            };
+            let Some(dv) = h.lu().solve(&(-cur.deviation)) else {
+                return Stop::Singular;
+            };
+            if !dv.iter().all(|c| c.is_finite()) {
+                return Stop::NonFinite {
+                    what: "Newton step".into(),
+                };
+            }
+            self.iterations += 1;
+            (cur, h_cur) = match step(self, cur.v0 + dv) {
+                Ok(x) => x,
+                Err(stop) => return stop,
+            };
+            self.record(cur.miss_km);
+            if cur.miss_km > limit_km {
+                return Stop::Diverged {
+                    miss_km: cur.miss_km,
+                    limit_km,
+                };
+            }
+        }
+    }
+
+    /// Verifies the best iterate and builds the solution; `stop` is why the iteration ended.
+    /// `guess_v0` is reported as `v0` (with an infinite miss) when no iterate was propagated.
+    pub fn finish(
+        mut self,
+        method: Method,
+        kepler_v0: Vector3<f64>,
+        guess_v0: Vector3<f64>,
+        stop: Stop,
+    ) -> Solution {
+        let tol = self.opts.tol_km;
+        let best = self.best.take();
+        let verified: Result<(Vector3<f64>, Propagation), (Vector3<f64>, Stop)> = match best {
+            Some(b) if b.plain_at == Some(self.opts.propagation) => Ok((b.v0, b.propagation)),
+            Some(b) => {
+                self.propagations += 1;
+                let s0 = State::new(self.leg.r0, b.v0);
+                propagate(&self.leg.body, &s0, self.leg.tof_s, &self.opts.propagation)
+                    .map(|p| (b.v0, p))
+                    .map_err(|e| (b.v0, Stop::Propagation(e)))
+            }
+            None => Err((guess_v0, stop.clone())),
+        };
+        let (v0, vf, miss_km, min_radius_km, impact, message) = match verified {
+            Ok((v0, p)) => {
+                let d = p.state.r - self.leg.rf;
+                let miss = d.norm();
+                let miss = if miss.is_finite() {
+                    miss
+                } else {
+                    f64::INFINITY
+                };
+                let message = if miss < tol {
+                    p.impact.then(|| {
+                        format!(
+                            "converged, but the arc passes below the surface of {} (minimum \
+                             radius {} km < R = {} km)",
+                            self.leg.body.name, p.min_radius_km, self.leg.body.radius_km
+                        )
+                    })
+                } else if stop == Stop::Converged {
+                    Some(format!(
+                        "not converged: the iteration met the tolerance, but the verification \
+                         propagation misses by {miss} km (tolerance {tol} km)"
+                    ))
+                } else {
+                    Some(stop.describe(miss, tol))
+                };
+                (v0, p.state.v, miss, p.min_radius_km, p.impact, message)
+            }
+            Err((v0, why)) => (
+                v0,
+                Vector3::from_element(f64::NAN),
+                f64::INFINITY,
+                f64::NAN,
+                false,
+                Some(format!(
+                    "{} (no verified iterate)",
+                    why.describe(f64::INFINITY, tol)
+                )),
+            ),
+        };
+        Solution {
+            method,
+            branch: self.leg.branch,
+            converged: miss_km < tol,
+            v0,
+            vf,
+            miss_km,
+            iterations: self.iterations,
+            propagations: self.propagations,
+            stm_propagations: self.stm_propagations,
+            kepler_solves: self.kepler_solves,
+            seconds: self.started.elapsed().as_secs_f64(),
+            min_radius_km,
+            impact,
+            residual_history: self.history,
+            kepler_v0,
+            guess_v0,
+            message,
+        }
+    }
+}
