@@ -1,0 +1,527 @@
+//! The J2-perturbed Lambert solvers (sn, hl): known truths recovered on random Jupiter legs,
+//! the two-body limit, leg validation, non-convergence reporting and the counters.
+
+#[path = "support/cases.rs"]
+mod cases;
+
+use j2lambert::dynamics::{PropagationOptions, State, propagate, propagate_with_velocity_partials};
+use j2lambert::kepler::{Branch, Direction, min_tof_s, solve_lambert_branch};
+use j2lambert::solve::{
+    Leg, LegError, Method, Solution, SolveError, SolveOptions, hl, shooting, solve,
+};
+use j2lambert::{Body, Matrix3, Vector3};
+
+fn jupiter() -> Body {
+    Body::builtin("jupiter").unwrap()
+}
+
+/// Independent re-propagation of a solution's v0: the miss and the arrival velocity.
+fn repropagate(leg: &Leg, v0: &Vector3<f64>) -> (f64, Vector3<f64>) {
+    let p = propagate(
+        &leg.body,
+        &State::new(leg.r0, *v0),
+        leg.tof_s,
+        &PropagationOptions::default(),
+    )
+    .unwrap();
+    ((p.state.r - leg.rf).norm(), p.state.v)
+}
+
+/// `‖H^{-1}‖_2` at v0 (H = d rf / d v0 by the variational equations): how far a v0 can be
+/// from the exact solution per km of miss, s^-1... i.e. (km/s) per km.
+fn inverse_gain(leg: &Leg, v0: &Vector3<f64>) -> f64 {
+    let (_, block) = propagate_with_velocity_partials(
+        &leg.body,
+        &State::new(leg.r0, *v0),
+        leg.tof_s,
+        &PropagationOptions::default(),
+    )
+    .unwrap();
+    let h: Matrix3<f64> = block.fixed_view::<3, 3>(0, 0).into_owned();
+    let sv = h.singular_values();
+    1.0 / sv.min()
+}
+
+/// Checks the invariants every solution must satisfy, whatever its outcome.
+fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
+    let (miss, vf) = repropagate(leg, &s.v0);
+    assert!(
+        (miss - s.miss_km).abs() <= 1e-9 * (1.0 + miss),
+        "{} reported miss {} but v0 re-propagates to {miss}",
+        s.method,
+        s.miss_km
+    );
+    assert!((vf - s.vf).norm() <= 1e-9, "vf differs from re-propagation");
+    assert_eq!(s.converged, s.miss_km < opts.tol_km);
+    if s.converged {
+        assert!(s.message.is_none() || s.impact, "{:?}", s.message);
+    } else {
+        assert!(s.message.is_some());
+    }
+    assert_eq!(s.branch, leg.branch);
+    // One entry per iterate; the last iteration has none when its step could not be
+    // propagated (and that ended the solve).
+    let n = s.residual_history.len();
+    assert!(
+        n == s.iterations + 1 || (n == s.iterations && !s.converged),
+        "{n} entries for {} iterations",
+        s.iterations
+    );
+    let best = s
+        .residual_history
+        .iter()
+        .copied()
+        .fold(f64::INFINITY, f64::min);
+    assert!(
+        (best - s.miss_km).abs() <= 1e-9 * (1.0 + best),
+        "returned miss {} is not the best of the history {best}",
+        s.miss_km
+    );
+    assert_eq!(s.guess_v0, s.kepler_v0);
+    match s.method {
+        Method::Sn => {
+            assert_eq!(s.propagations, 1 + 4 * s.iterations);
+            assert_eq!(s.kepler_solves, 1);
+        }
+        Method::Hl => {
+            assert_eq!(s.kepler_solves, 1 + s.iterations);
+            assert!(s.propagations <= 1 + s.iterations && s.propagations >= 1);
+        }
+    }
+    assert_eq!(s.stm_propagations, 0);
+    assert!(s.seconds > 0.0 && s.seconds.is_finite());
+}
+
+/// Whether the leg's time of flight is within 1e-4 (relative) of its N-revolution minimum.
+fn near_fold(leg: &Leg) -> bool {
+    leg.revs > 0
+        && leg.tof_s
+            < (1.0 + 1e-4)
+                * min_tof_s(
+                    leg.body.mu_km3_s2,
+                    &leg.r0,
+                    &leg.rf,
+                    leg.revs,
+                    leg.direction,
+                    None,
+                )
+                .unwrap()
+}
+
+#[derive(Default, Debug)]
+struct Tally {
+    cases: usize,
+    converged: usize,
+    /// Converged to the generating v0 within 1e-6 km/s.
+    truth: usize,
+    /// Converged to the generating v0, but only within the miss's reach ‖H^-1‖ miss > 1e-6.
+    truth_ill_conditioned: usize,
+    /// Converged to another solution of the same leg.
+    other: usize,
+    /// ... of which the Keplerian start was already more than 1 km/s from the truth (the
+    /// start lies on another solution's side, e.g. a transfer angle near 180 deg).
+    other_far_start: usize,
+    iterations: usize,
+    /// Not converged on a leg within 1e-4 (relative) of the N-revolution minimum time of
+    /// flight, where the Left and Right Keplerian solutions merge (hl's known failure mode:
+    /// the aim point it needs lies beyond the fold, where the N-revolution Keplerian problem
+    /// is infeasible).
+    failed_near_fold: usize,
+}
+
+#[test]
+fn recovers_known_truths_on_random_jupiter_legs() {
+    let body = jupiter();
+    let opts = SolveOptions::default();
+    let per_n = 8;
+    let mut tallies = [Tally::default(), Tally::default()];
+    for revs in 0..=10u32 {
+        for case in cases::draw_many(7, &body, revs, per_n) {
+            for (k, method) in [Method::Sn, Method::Hl].into_iter().enumerate() {
+                let s = solve(&case.leg, method, &opts).unwrap();
+                check_invariants(&case.leg, &s, &opts);
+                assert_eq!(s.kepler_v0, case.v0_kepler);
+                let t = &mut tallies[k];
+                t.cases += 1;
+                if !s.converged && near_fold(&case.leg) {
+                    t.failed_near_fold += 1;
+                }
+                if !s.converged {
+                    eprintln!(
+                        "{method} N={revs} {}: {}",
+                        case.leg.branch,
+                        s.message.as_deref().unwrap_or("")
+                    );
+                    continue;
+                }
+                t.converged += 1;
+                t.iterations += s.iterations;
+                let dv = (s.v0 - case.v0_true).norm();
+                let reach = 2.0 * inverse_gain(&case.leg, &case.v0_true) * s.miss_km;
+                if dv <= 1e-6 {
+                    t.truth += 1;
+                } else if dv <= reach {
+                    t.truth_ill_conditioned += 1;
+                } else {
+                    t.other += 1;
+                    if (case.v0_kepler - case.v0_true).norm() > 1.0 {
+                        t.other_far_start += 1;
+                    }
+                    eprintln!(
+                        "{method} N={revs} {}: converged to another solution, |v0 - truth| = \
+                         {dv:.3e} km/s (Keplerian start {:.3e} km/s from the truth)",
+                        case.leg.branch,
+                        (case.v0_kepler - case.v0_true).norm()
+                    );
+                }
+            }
+        }
+    }
+    let [sn, hl] = &tallies;
+    eprintln!("sn: {sn:?}\nhl: {hl:?}");
+    eprintln!(
+        "sn convergence ratio {:.3}, hl {:.3}",
+        sn.converged as f64 / sn.cases as f64,
+        hl.converged as f64 / hl.cases as f64
+    );
+    assert_eq!(
+        hl.converged + hl.failed_near_fold,
+        hl.cases,
+        "hl must converge on every case away from the fold"
+    );
+    assert!(hl.failed_near_fold <= 1);
+    // Another solution is acceptable only rarely: near the fold the Left / Right labels of the
+    // generating arc and of the solution the Keplerian start leads to can differ, and a
+    // Keplerian start far from the truth (transfer angle near 180 deg) leads elsewhere.
+    assert!(hl.other <= 2 && sn.other <= 3, "sn {sn:?}, hl {hl:?}");
+    assert!(hl.truth + hl.truth_ill_conditioned + hl.other + hl.failed_near_fold == hl.cases);
+    assert!(
+        sn.converged * 10 >= sn.cases * 9,
+        "sn converged on only {} of {}",
+        sn.converged,
+        sn.cases
+    );
+}
+
+#[test]
+fn two_body_limit_returns_the_keplerian_solution() {
+    let body = jupiter().without_j2();
+    let opts = SolveOptions::default();
+    let mut worst = 0.0f64;
+    for revs in [0u32, 1, 3, 10] {
+        for case in cases::draw_many(11, &body, revs, 4) {
+            let kep = solve_lambert_branch(
+                body.mu_km3_s2,
+                &case.leg.r0,
+                &case.leg.rf,
+                case.leg.tof_s,
+                revs,
+                case.leg.branch,
+                case.leg.direction,
+                None,
+            )
+            .unwrap();
+            for method in Method::ALL.iter().copied() {
+                let s = solve(&case.leg, method, &opts).unwrap();
+                check_invariants(&case.leg, &s, &opts);
+                assert!(s.converged, "{method} N={revs}: {:?}", s.message);
+                assert!(s.iterations <= 1, "{method} N={revs}: {}", s.iterations);
+                let d = (s.v0 - kep.v0).norm();
+                worst = worst.max(d);
+                assert!(d <= 1e-9, "{method} N={revs}: |v0 - Kepler| = {d:e}");
+                // The generating velocity is the same solution (to the integrator's accuracy).
+                assert!((s.v0 - case.v0_true).norm() <= 1e-8);
+            }
+        }
+    }
+    eprintln!("two-body limit: largest |v0 - Keplerian v0| {worst:e} km/s");
+}
+
+fn good_leg() -> Leg {
+    let body = jupiter();
+    let r = body.radius_km;
+    Leg::new(
+        body,
+        Vector3::new(10.0 * r, 0.0, 0.0),
+        Vector3::new(-3.0 * r, 12.0 * r, 2.0 * r),
+        3.0 * 86400.0,
+        0,
+        Branch::Single,
+    )
+}
+
+fn leg_error(leg: &Leg) -> String {
+    let e = leg.validate().unwrap_err();
+    let via_solve = solve(leg, Method::Sn, &SolveOptions::default()).unwrap_err();
+    assert_eq!(via_solve, SolveError::Leg(e.clone()));
+    e.to_string()
+}
+
+#[test]
+fn bad_legs_are_rejected_naming_the_field_and_value() {
+    assert!(good_leg().validate().is_ok());
+    let r = jupiter().radius_km;
+
+    let mut l = good_leg();
+    l.r0.y = f64::NAN;
+    let e = leg_error(&l);
+    assert!(e.contains("field r0") && e.contains("NaN"), "{e}");
+
+    let mut l = good_leg();
+    l.r0 = Vector3::new(0.5 * r, 0.0, 0.0);
+    let e = leg_error(&l);
+    assert!(e.contains("field r0") && e.contains("35746"), "{e}");
+
+    let mut l = good_leg();
+    l.rf = Vector3::new(0.0, 0.0, r);
+    let e = leg_error(&l);
+    assert!(e.contains("field rf") && e.contains("71492"), "{e}");
+
+    for tof in [-5.0, 0.0, f64::INFINITY, f64::NAN] {
+        let mut l = good_leg();
+        l.tof_s = tof;
+        let e = leg_error(&l);
+        assert!(
+            e.contains("field tof") && e.contains(&tof.to_string()),
+            "{e}"
+        );
+    }
+
+    let mut l = good_leg();
+    l.branch = Branch::Left;
+    let e = leg_error(&l);
+    assert!(e.contains("field branch") && e.contains("left"), "{e}");
+    let mut l = good_leg();
+    l.revs = 2;
+    l.tof_s = 1e8;
+    let e = leg_error(&l);
+    assert!(e.contains("field branch") && e.contains("single"), "{e}");
+
+    let mut l = good_leg();
+    l.normal = Some(Vector3::zeros());
+    let e = leg_error(&l);
+    assert!(e.contains("field normal"), "{e}");
+
+    // Infeasible N: the error names N and the minimum time of flight for it.
+    let mut l = good_leg();
+    l.revs = 10;
+    l.branch = Branch::Right;
+    let min = min_tof_s(
+        l.body.mu_km3_s2,
+        &l.r0,
+        &l.rf,
+        10,
+        Direction::Prograde,
+        None,
+    )
+    .unwrap();
+    let err = l.validate().unwrap_err();
+    match &err {
+        LegError::Infeasible {
+            revs, min_tof_s, ..
+        } => {
+            assert_eq!(*revs, 10);
+            assert_eq!(*min_tof_s, min);
+        }
+        other => panic!("expected Infeasible, got {other:?}"),
+    }
+    let e = err.to_string();
+    assert!(
+        e.contains("field revs") && e.contains("10-revolution") && e.contains(&min.to_string()),
+        "{e}"
+    );
+    // Just above the minimum it is feasible.
+    l.tof_s = min * 1.001;
+    assert!(l.validate().is_ok());
+}
+
+#[test]
+fn degenerate_plane_needs_a_normal_and_is_solvable_with_one() {
+    let body = jupiter();
+    let r = body.radius_km;
+    let opts = SolveOptions::default();
+    let rf = Vector3::new(-15.0 * r, 0.0, 0.0);
+    // 180 deg transfers (rf = -k r0). (At 360 deg, rf = k r0, the only conics are
+    // rectilinear, through the centre.) In the equator J2 keeps the arc in the plane; in a
+    // plane tilted about the line of r0 it does not, and the out-of-plane sensitivity at
+    // 180 deg is small, which makes the problem ill-conditioned.
+    let equator = Vector3::z();
+    let tilt = 0.4f64;
+    let tilted = Vector3::new(0.0, -tilt.sin(), tilt.cos());
+    for (normal, tof, revs, branch, hl_must_converge) in [
+        (equator, 4.0 * 86400.0, 0, Branch::Single, true),
+        (equator, 30.0 * 86400.0, 2, Branch::Left, true),
+        (equator, 30.0 * 86400.0, 2, Branch::Right, true),
+        (tilted, 4.0 * 86400.0, 0, Branch::Single, false),
+    ] {
+        let mut leg = Leg::new(
+            body.clone(),
+            Vector3::new(10.0 * r, 0.0, 0.0),
+            rf,
+            tof,
+            revs,
+            branch,
+        );
+        let e = leg.validate().unwrap_err();
+        assert!(matches!(e, LegError::DegeneratePlane { .. }), "{e:?}");
+        let msg = e.to_string();
+        assert!(msg.contains("normal") && msg.contains("parallel"), "{msg}");
+        leg.normal = Some(normal);
+        leg.validate().unwrap();
+        for method in Method::ALL.iter().copied() {
+            let s = solve(&leg, method, &opts).unwrap();
+            check_invariants(&leg, &s, &opts);
+            eprintln!(
+                "{method} N={revs} {branch} normal {normal:?}: converged {} in {} iterations, \
+                 miss {} km {:?}",
+                s.converged, s.iterations, s.miss_km, s.message
+            );
+            // hl's virtual target is ill-conditioned at 180 deg out of the equator (the aim
+            // point's plane through r0 is fixed by its small offset from the line of r0): it
+            // may stall there, but then it must say so.
+            if method == Method::Sn || hl_must_converge {
+                assert!(s.converged, "{method}: {:?}", s.message);
+            } else {
+                assert!(
+                    s.converged || s.message.as_deref().unwrap().contains("stalled"),
+                    "{:?}",
+                    s.message
+                );
+            }
+        }
+    }
+}
+
+/// A hard case: an N = 10 leg whose Keplerian start misses by more than 5000 km.
+fn hard_case() -> cases::Case {
+    (0..)
+        .map(|k| cases::draw_many(3 + k, &jupiter(), 10, 1).remove(0))
+        .find(|c| repropagate(&c.leg, &c.v0_kepler).0 > 5000.0)
+        .unwrap()
+}
+
+#[test]
+fn iteration_cap_reports_non_convergence_with_the_residual() {
+    let case = hard_case();
+    let opts = SolveOptions {
+        max_iterations: Some(1),
+        ..SolveOptions::default()
+    };
+    for method in Method::ALL.iter().copied() {
+        let s = solve(&case.leg, method, &opts).unwrap();
+        check_invariants(&case.leg, &s, &opts);
+        assert!(!s.converged);
+        assert_eq!(s.iterations, 1);
+        let msg = s.message.clone().unwrap();
+        assert!(
+            msg.contains("iteration cap (1)") && msg.contains("residual"),
+            "{method}: {msg}"
+        );
+        assert!(msg.contains(&s.miss_km.to_string()), "{msg}");
+        let (miss, _) = repropagate(&case.leg, &s.v0);
+        assert_eq!(miss, s.miss_km);
+    }
+    // The defaults converge on it.
+    for method in Method::ALL.iter().copied() {
+        let s = solve(&case.leg, method, &SolveOptions::default()).unwrap();
+        assert!(s.converged, "{method}: {:?}", s.message);
+    }
+}
+
+#[test]
+fn the_best_iterate_is_returned_not_the_last() {
+    // An sn iteration whose first Newton step overshoots: with a cap of 1 the Keplerian start
+    // must come back.
+    let opts = SolveOptions {
+        max_iterations: Some(1),
+        ..SolveOptions::default()
+    };
+    let found = (0..400u64).find_map(|k| {
+        let case = cases::draw_many(100 + k, &jupiter(), 10, 1).remove(0);
+        let s = solve(&case.leg, Method::Sn, &opts).unwrap();
+        (s.residual_history[1] > s.residual_history[0]).then_some((case, s))
+    });
+    let (case, s) = found.expect("an overshooting first step among 400 N = 10 legs");
+    check_invariants(&case.leg, &s, &opts);
+    assert_eq!(s.v0, s.kepler_v0);
+    assert_eq!(s.miss_km, s.residual_history[0]);
+}
+
+#[test]
+fn hl_schedule_and_counters() {
+    let case = hard_case();
+    let opts = SolveOptions::default();
+    let s = solve(&case.leg, Method::Hl, &opts).unwrap();
+    check_invariants(&case.leg, &s, &opts);
+    assert!(s.converged);
+    // The accepted iterate's miss never grows.
+    for w in s.residual_history.windows(2) {
+        assert!(w[1] <= w[0], "{:?}", s.residual_history);
+    }
+    // A fixed small fraction (no growth) still converges, in more iterations.
+    let slow = hl::Schedule {
+        initial: 0.05,
+        first_shift: f64::INFINITY,
+        grow: 1.0,
+        ..hl::Schedule::default()
+    };
+    let t = hl::solve_with(&case.leg, &opts, &slow).unwrap();
+    check_invariants(&case.leg, &t, &opts);
+    assert!(t.converged && t.iterations > s.iterations);
+    assert!((t.v0 - s.v0).norm() < 1e-5);
+}
+
+#[test]
+fn method_names_round_trip_and_options_default_to_the_paper() {
+    for m in Method::ALL {
+        assert_eq!(m.to_string().parse::<Method>().unwrap(), *m);
+        assert_eq!(serde_json::to_string(m).unwrap(), format!("\"{m}\""));
+    }
+    assert_eq!("HL".parse::<Method>().unwrap(), Method::Hl);
+    let e = "newton".parse::<Method>().unwrap_err();
+    assert!(e.contains("newton") && e.contains("sn"), "{e}");
+    let o = SolveOptions::default();
+    assert_eq!(o.tol_km, 1e-3);
+    assert_eq!(o.cap(Method::Sn), 2000);
+    assert_eq!(o.cap(Method::Hl), 10000);
+    assert_eq!(shooting::FD_STEP_KM_S, 1e-6);
+}
+
+#[test]
+fn shooter_pieces_for_other_methods_verify_afresh() {
+    // A method that iterates with the variational Jacobian (one propagation with partials
+    // per iteration) must have its best iterate verified by a separate plain propagation.
+    let case = hard_case();
+    let opts = SolveOptions::default();
+    let reference = solve(&case.leg, Method::Sn, &opts).unwrap();
+    let mut sh = shooting::Shooter::new(&case.leg, &opts);
+    let kep = sh.keplerian().unwrap();
+    let stop = sh.newton(kep.v0, shooting::Jacobian::VelocityPartials, 50);
+    assert_eq!(stop, shooting::Stop::Converged);
+    let s = sh.finish(Method::Sn, kep.v0, kep.v0, stop);
+    assert!(s.converged, "{:?}", s.message);
+    assert_eq!(s.propagations, 1, "the verification");
+    assert_eq!(s.stm_propagations, s.iterations + 1);
+    assert_eq!(repropagate(&case.leg, &s.v0).0, s.miss_km);
+    assert!((s.v0 - reference.v0).norm() < 1e-6);
+
+    // Iterating at a looser tolerance: the verification runs at the leg's own.
+    let mut sh = shooting::Shooter::new(&case.leg, &opts);
+    sh.iteration_propagation = PropagationOptions {
+        rel_tol: 1e-9,
+        abs_tol: 1e-9,
+        ..PropagationOptions::default()
+    };
+    let kep = sh.keplerian().unwrap();
+    let stop = sh.newton(
+        kep.v0,
+        shooting::Jacobian::ForwardDifference {
+            dv_km_s: shooting::FD_STEP_KM_S,
+        },
+        50,
+    );
+    let s = sh.finish(Method::Sn, kep.v0, kep.v0, stop);
+    assert_eq!(s.propagations, 2 + 4 * s.iterations);
+    assert_eq!(repropagate(&case.leg, &s.v0).0, s.miss_km);
+    assert_eq!(s.converged, s.miss_km < opts.tol_km);
+}
