@@ -213,3 +213,304 @@ fn bad_input_is_a_clear_error_naming_the_field() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("tof"), "{err}");
 }
+
+const R0: &str = "700000,100000,20000";
+const RF: &str = "-500000,900000,-60000";
+
+#[test]
+fn solve_json_has_the_contract_shape() {
+    let j = json(&j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "0",
+        "--json",
+    ]));
+    let sols = j["solutions"].as_array().unwrap();
+    assert_eq!(sols.len(), 2, "sn and hl");
+    for (s, method) in sols.iter().zip(["sn", "hl"]) {
+        assert_eq!(s["method"], method);
+        assert_eq!(s["branch"], "single");
+        assert_eq!(s["converged"], true);
+        for key in ["v0", "vf", "kepler_v0", "guess_v0"] {
+            vec3(&s[key]);
+        }
+        assert!(s["miss_km"].as_f64().unwrap() < 1e-3);
+        for key in ["iterations", "propagations", "stm_propagations"] {
+            assert!(s[key].is_u64(), "{key}: {}", s[key]);
+        }
+        assert!(s["seconds"].as_f64().unwrap() > 0.0);
+        let hist = s["residual_history"].as_array().unwrap();
+        assert_eq!(hist.len() as u64, s["iterations"].as_u64().unwrap() + 1);
+        assert!(s["message"].is_null());
+    }
+    let v_sn = vec3(&sols[0]["v0"]);
+    let v_hl = vec3(&sols[1]["v0"]);
+    for k in 0..3 {
+        assert!((v_sn[k] - v_hl[k]).abs() < 1e-6, "{v_sn:?} vs {v_hl:?}");
+    }
+
+    // N >= 1 without --branch: both branches; one method.
+    let j = json(&j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "5000000", "--revs", "2",
+        "--method", "sn", "--json",
+    ]));
+    let sols = j["solutions"].as_array().unwrap();
+    let branches: Vec<&str> = sols.iter().map(|s| s["branch"].as_str().unwrap()).collect();
+    assert_eq!(branches, ["left", "right"]);
+    assert!(sols.iter().all(|s| s["method"] == "sn"));
+
+    // The table names the methods and says whether they converged.
+    let out = j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "5000000", "--revs", "2",
+        "--branch", "right",
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(out.status.success());
+    assert!(
+        text.contains("sn")
+            && text.contains("hl")
+            && text.contains("right")
+            && text.contains("yes"),
+        "{text}"
+    );
+    assert!(!text.contains("left"), "{text}");
+}
+
+#[test]
+fn solve_reports_invalid_legs_and_non_convergence() {
+    let out = j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "-5", "--revs", "0",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("field tof") && err.contains("-5"), "{err}");
+
+    let out = j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "5",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("5-revolution") && err.contains("minimum"),
+        "{err}"
+    );
+
+    let out = j2l(&[
+        "solve",
+        "--body",
+        "jupiter",
+        "--r0",
+        "700000,0,0",
+        "--rf",
+        "-500000,0,0",
+        "--tof",
+        "500000",
+        "--revs",
+        "0",
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--normal"), "{err}");
+    let j = json(&j2l(&[
+        "solve",
+        "--body",
+        "jupiter",
+        "--r0",
+        "700000,0,0",
+        "--rf",
+        "-500000,0,0",
+        "--tof",
+        "500000",
+        "--revs",
+        "0",
+        "--normal",
+        "0,0,1",
+        "--method",
+        "sn",
+        "--json",
+    ]));
+    assert_eq!(j["solutions"][0]["converged"], true);
+
+    // A cap of one iteration: not converged, said so, still exit 0.
+    let j = json(&j2l(&[
+        "solve",
+        "--body",
+        "jupiter",
+        "--r0",
+        R0,
+        "--rf",
+        RF,
+        "--tof",
+        "500000",
+        "--revs",
+        "0",
+        "--max-iterations",
+        "1",
+        "--tol-km",
+        "1e-9",
+        "--json",
+    ]));
+    for s in j["solutions"].as_array().unwrap() {
+        assert_eq!(s["converged"], false);
+        assert!(s["message"].as_str().unwrap().contains("iteration cap (1)"));
+    }
+
+    let out = j2l(&[
+        "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "0",
+        "--method", "newton",
+    ]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("sn"));
+}
+
+fn temp_file(name: &str, contents: &str) -> std::path::PathBuf {
+    let path = std::env::temp_dir().join(format!("j2lambert-{}-{name}", std::process::id()));
+    std::fs::write(&path, contents).unwrap();
+    path
+}
+
+#[test]
+fn batch_keeps_order_and_reports_bad_lines() {
+    let good0 = r#"{"id":"g0","body":"jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"tof":500000,"revs":0,"note":"ignored"}"#;
+    let good2 = r#"{"id":"g2","body":"Jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"tof":5000000,"revs":2}"#;
+    let good2l = r#"{"id":7,"body":"jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"tof":5000000,"revs":2,"branch":"left","prograde":true}"#;
+    let degenerate_ok = r#"{"id":"d1","body":"jupiter","r0":[700000,0,0],"rf":[-500000,0,0],"tof":500000,"revs":0,"normal":[0,0,1]}"#;
+    let lines = [
+        (good0, None),
+        (r#"{"id":"j","body":"jupiter""#, Some("not valid JSON")),
+        (
+            r#"{"id":"m","body":"jupiter","r0":[700000,0,1],"rf":[0,700000,0],"revs":0}"#,
+            Some("field tof: missing"),
+        ),
+        (
+            r#"{"id":"t","body":"jupiter","r0":[700000,0,1],"rf":[0,700000,0],"tof":-5,"revs":0}"#,
+            Some("field tof"),
+        ),
+        (good2, None),
+        (
+            r#"{"id":"b","body":"vulcan","r0":[700000,0,1],"rf":[0,700000,0],"tof":5,"revs":0}"#,
+            Some("field body"),
+        ),
+        (
+            r#"{"id":"i","body":"jupiter","r0":[7000,0,1],"rf":[0,700000,0],"tof":500,"revs":0}"#,
+            Some("field r0"),
+        ),
+        (
+            r#"{"id":"n","body":"jupiter","r0":[700000,0,0],"rf":[-500000,0,0],"tof":500000,"revs":0}"#,
+            Some("normal"),
+        ),
+        (
+            r#"{"id":"f","body":"jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"tof":500000,"revs":5}"#,
+            Some("minimum time of flight"),
+        ),
+        (
+            r#"{"id":"x","body":"jupiter","r0":[1e999,0,0],"rf":[0,700000,0],"tof":500,"revs":0}"#,
+            Some("line 10"),
+        ),
+        (
+            r#"{"id":"v","body":"jupiter","r0":[700000,"a",0],"rf":[0,700000,0],"tof":500,"revs":0}"#,
+            Some("field r0: must be an array of 3 finite numbers"),
+        ),
+        ("", Some("empty line")),
+        (good2l, None),
+        (degenerate_ok, None),
+    ];
+    let input: String = lines.iter().map(|(l, _)| format!("{l}\n")).collect();
+    let path = temp_file("batch.jsonl", &input);
+    for threads in ["1", "2"] {
+        let out = j2l(&[
+            "batch",
+            "--input",
+            path.to_str().unwrap(),
+            "--method",
+            "hl",
+            "--threads",
+            threads,
+        ]);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        let results: Vec<serde_json::Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("each output line is JSON"))
+            .collect();
+        assert_eq!(results.len(), lines.len(), "{text}");
+        for (k, ((line, want_err), r)) in lines.iter().zip(&results).enumerate() {
+            match want_err {
+                Some(what) => {
+                    let e = r["error"]
+                        .as_str()
+                        .unwrap_or_else(|| panic!("line {k}: {r}"));
+                    assert!(
+                        e.starts_with(&format!("line {}: ", k + 1)) && e.contains(what),
+                        "line {}: {e}",
+                        k + 1
+                    );
+                }
+                None => {
+                    let input: serde_json::Value = serde_json::from_str(line).unwrap();
+                    assert_eq!(r["id"], input["id"]);
+                    assert_eq!(r["method"], "hl");
+                    let sols = r["solutions"].as_array().unwrap();
+                    let want = if input["revs"] == 0 || input.get("branch").is_some() {
+                        1
+                    } else {
+                        2
+                    };
+                    assert_eq!(sols.len(), want, "{r}");
+                    for s in sols {
+                        assert_eq!(s["converged"], true, "{s}");
+                        for key in ["v0", "vf", "kepler_v0", "guess_v0"] {
+                            vec3(&s[key]);
+                        }
+                        assert!(s["miss_km"].as_f64().unwrap() < 1e-3);
+                        assert!(s["iterations"].is_u64() && s["propagations"].is_u64());
+                        assert!(s["seconds"].as_f64().unwrap() > 0.0);
+                    }
+                }
+            }
+        }
+        // Ids of erroneous lines are kept when known, null when not.
+        assert_eq!(results[2]["id"], "m");
+        assert!(results[1]["id"].is_null());
+        assert_eq!(results[12]["id"], 7);
+    }
+    std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn batch_fails_only_on_unusable_arguments() {
+    let out = j2l(&[
+        "batch",
+        "--input",
+        "/nonexistent/j2lambert/cases.jsonl",
+        "--method",
+        "sn",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot read input file"), "{err}");
+
+    let path = temp_file("one.jsonl", "{}\n");
+    let out = j2l(&[
+        "batch",
+        "--input",
+        path.to_str().unwrap(),
+        "--method",
+        "bogus",
+    ]);
+    assert!(!out.status.success());
+    let out = j2l(&["batch", "--input", path.to_str().unwrap(), "--method", "sn"]);
+    assert!(out.status.success());
+    let line: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(line["id"].is_null());
+    assert!(
+        line["error"]
+            .as_str()
+            .unwrap()
+            .contains("line 1: field body: missing")
+    );
+    std::fs::remove_file(&path).ok();
+}

@@ -1,11 +1,13 @@
 //! Command-line front end: one file per subcommand, each printing a readable table by default
 //! and a JSON contract with `--json`.
 
+pub mod batch;
 pub mod bodies;
 pub mod lambert;
 pub mod output;
 pub mod parse;
 pub mod propagate;
+pub mod solve;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +25,10 @@ pub enum Command {
     Propagate(propagate::Args),
     /// Solve the Keplerian Lambert problem: all solutions up to N revolutions.
     Lambert(lambert::Args),
+    /// Solve the J2-perturbed Lambert problem for one leg (sn, hl or all methods).
+    Solve(solve::Args),
+    /// Solve a JSON-lines file of legs in parallel, one JSON result line per input line.
+    Batch(batch::Args),
     /// List the built-in bodies and their constants.
     Bodies(bodies::Args),
 }
@@ -32,6 +38,8 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Propagate(a)) => propagate::run(&a),
         Some(Command::Lambert(a)) => lambert::run(&a),
+        Some(Command::Solve(a)) => solve::run(&a),
+        Some(Command::Batch(a)) => batch::run(&a),
         Some(Command::Bodies(a)) => bodies::run(&a),
         None => {
             use clap::CommandFactory;

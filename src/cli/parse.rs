@@ -2,6 +2,8 @@
 
 use crate::Vector3;
 use crate::body::Body;
+use crate::kepler::Branch;
+use crate::solve::Method;
 
 /// Parses `x,y,z` (three finite numbers, commas, optional spaces) into a vector.
 pub fn vec3(s: &str) -> Result<Vector3<f64>, String> {
@@ -43,6 +45,45 @@ pub fn finite(s: &str) -> Result<f64, String> {
     }
 }
 
+/// Parses a finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("{s} is not > 0"))
+    }
+}
+
+/// One branch, or both of an N-revolution problem.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BranchChoice {
+    One(Branch),
+    Both,
+}
+
+/// Parses `left`, `right`, `single` (one branch) or `both` (Left and Right).
+pub fn branches(s: &str) -> Result<BranchChoice, String> {
+    if s.trim().eq_ignore_ascii_case("both") {
+        return Ok(BranchChoice::Both);
+    }
+    s.parse::<Branch>()
+        .map(BranchChoice::One)
+        .map_err(|_| format!("expected left, right, both or single, got '{s}'"))
+}
+
+/// One method, or all of them.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Methods(pub Vec<Method>);
+
+/// Parses a method name, or `all` for every method.
+pub fn methods(s: &str) -> Result<Methods, String> {
+    if s.trim().eq_ignore_ascii_case("all") {
+        return Ok(Methods(Method::ALL.to_vec()));
+    }
+    s.parse::<Method>().map(|m| Methods(vec![m]))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -56,5 +97,12 @@ mod tests {
         assert!(finite("nan").is_err());
         assert!(body("Mars").is_ok());
         assert!(body("vulcan").unwrap_err().contains("known bodies"));
+        assert_eq!(branches("Both").unwrap(), BranchChoice::Both);
+        assert_eq!(branches("right").unwrap(), BranchChoice::One(Branch::Right));
+        assert!(branches("up").unwrap_err().contains("up"));
+        assert_eq!(methods("all").unwrap().0, Method::ALL.to_vec());
+        assert_eq!(methods("hl").unwrap().0, vec![Method::Hl]);
+        assert!(methods("x").unwrap_err().contains("sn"));
+        assert!(positive("0").is_err() && positive("1e-3").is_ok());
     }
 }

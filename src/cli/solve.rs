@@ -1,0 +1,145 @@
+//! `j2lambert solve`: one J2-perturbed Lambert leg, by one or every method, on one or both
+//! branches.
+
+use super::output::{fmt_vec, json_vec, print_json, print_text};
+use super::parse;
+use crate::Vector3;
+use crate::body::Body;
+use crate::kepler::{Branch, Direction};
+use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve};
+
+/// Arguments of `j2lambert solve`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Central body (built-in name).
+    #[arg(long, value_parser = parse::body)]
+    pub body: Body,
+    /// Departure position x,y,z (km).
+    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
+    pub r0: Vector3<f64>,
+    /// Arrival position x,y,z (km).
+    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
+    pub rf: Vector3<f64>,
+    /// Time of flight (s).
+    #[arg(long, value_parser = parse::finite, allow_hyphen_values = true)]
+    pub tof: f64,
+    /// Complete revolutions N.
+    #[arg(long)]
+    pub revs: u32,
+    /// Keplerian branch to start from: left, right or both (N >= 1; default both), single
+    /// (N = 0, the default there).
+    #[arg(long, value_parser = parse::branches)]
+    pub branch: Option<parse::BranchChoice>,
+    /// Retrograde transfer (h_z < 0) instead of prograde.
+    #[arg(long)]
+    pub retrograde: bool,
+    /// Departure-orbit normal x,y,z, needed when r0 and rf are (anti-)parallel.
+    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
+    pub normal: Option<Vector3<f64>>,
+    /// Method: sn, hl, or all.
+    #[arg(long, default_value = "all", value_parser = parse::methods)]
+    pub method: parse::Methods,
+    /// Convergence tolerance on the terminal miss (km).
+    #[arg(long, default_value_t = SolveOptions::default().tol_km, value_parser = parse::positive)]
+    pub tol_km: f64,
+    /// Iteration cap (default: the method's, sn 2000, hl 10000).
+    #[arg(long)]
+    pub max_iterations: Option<usize>,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The JSON of one solution (the `solve --json` contract).
+pub fn solution_json(s: &Solution) -> serde_json::Value {
+    serde_json::json!({
+        "method": s.method.to_string(),
+        "branch": s.branch.to_string(),
+        "converged": s.converged,
+        "v0": json_vec(&s.v0),
+        "vf": json_vec(&s.vf),
+        "miss_km": s.miss_km,
+        "iterations": s.iterations,
+        "propagations": s.propagations,
+        "stm_propagations": s.stm_propagations,
+        "kepler_solves": s.kepler_solves,
+        "seconds": s.seconds,
+        "min_radius_km": s.min_radius_km,
+        "impact": s.impact,
+        "kepler_v0": json_vec(&s.kepler_v0),
+        "guess_v0": json_vec(&s.guess_v0),
+        "residual_history": s.residual_history,
+        "message": s.message,
+    })
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let direction = if args.retrograde {
+        Direction::Retrograde
+    } else {
+        Direction::Prograde
+    };
+    let branches: Vec<Branch> = match args.branch {
+        None | Some(parse::BranchChoice::Both) => branches_for(args.revs).to_vec(),
+        Some(parse::BranchChoice::One(b)) => vec![b],
+    };
+    let opts = SolveOptions {
+        tol_km: args.tol_km,
+        max_iterations: args.max_iterations,
+        ..SolveOptions::default()
+    };
+    let mut solutions = Vec::new();
+    for &branch in &branches {
+        let leg = Leg {
+            body: args.body.clone(),
+            r0: args.r0,
+            rf: args.rf,
+            tof_s: args.tof,
+            revs: args.revs,
+            branch,
+            direction,
+            normal: args.normal,
+        };
+        for &method in &args.method.0 {
+            solutions.push(solve(&leg, method, &opts)?);
+        }
+    }
+    if args.json {
+        let sols: Vec<_> = solutions.iter().map(solution_json).collect();
+        return print_json(&serde_json::json!({ "solutions": sols }));
+    }
+    let mut s = format!(
+        "body {}  N {}  tof {} s  {}  tolerance {} km\n",
+        args.body.name, args.revs, args.tof, direction, opts.tol_km
+    );
+    s += &format!(
+        "{:<6} {:<6} {:<9} {:<45} {:>12} {:>10} {:>12} {:>10}\n",
+        "method",
+        "branch",
+        "converged",
+        "v0 (km/s)",
+        "miss (km)",
+        "iterations",
+        "propagations",
+        "time (s)"
+    );
+    for sol in &solutions {
+        s += &format!(
+            "{:<6} {:<6} {:<9} {:<45} {:>12.3e} {:>10} {:>12} {:>10.4}\n",
+            sol.method.to_string(),
+            sol.branch.to_string(),
+            if sol.converged { "yes" } else { "no" },
+            fmt_vec(&sol.v0, 9),
+            sol.miss_km,
+            sol.iterations,
+            sol.propagations + sol.stm_propagations,
+            sol.seconds
+        );
+    }
+    for sol in &solutions {
+        if let Some(m) = &sol.message {
+            s += &format!("{} {}: {m}\n", sol.method, sol.branch);
+        }
+    }
+    print_text(&s)
+}
