@@ -17,7 +17,8 @@ mod cases;
 
 use j2lambert::Body;
 use j2lambert::dynamics::{State, propagate};
-use j2lambert::solve::{Method, Solution, SolveOptions, hl, solve};
+use j2lambert::learn::library::ModelLibrary;
+use j2lambert::solve::{Method, Solution, SolveOptions, hl, solve_with_model};
 use std::time::Instant;
 
 struct Args {
@@ -111,6 +112,8 @@ fn main() {
         "prop-eq",
         "max|dv0|"
     );
+    let lib = ModelLibrary::builtin();
+    let model = lib.get(&body.name).map(|e| &e.guess);
     for &n in &args.revs {
         let cases = cases::draw_many(args.seed, &body, n, args.per_n);
         let prop_s: Vec<f64> = cases
@@ -132,7 +135,7 @@ fn main() {
                 .iter()
                 .map(|c| match m {
                     Method::Hl => hl::solve_with(&c.leg, &opts, &args.schedule).unwrap(),
-                    _ => solve(&c.leg, m, &opts).unwrap(),
+                    _ => solve_with_model(&c.leg, m, &opts, model).unwrap(),
                 })
                 .collect();
             let conv: Vec<(&Solution, f64)> = sols

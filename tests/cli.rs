@@ -221,11 +221,11 @@ const RF: &str = "-500000,900000,-60000";
 fn solve_json_has_the_contract_shape() {
     let j = json(&j2l(&[
         "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "0",
-        "--json",
+        "--method", "all", "--json",
     ]));
     let sols = j["solutions"].as_array().unwrap();
-    assert_eq!(sols.len(), 2, "sn and hl");
-    for (s, method) in sols.iter().zip(["sn", "hl"]) {
+    assert_eq!(sols.len(), 4, "fast, dnn, sn and hl");
+    for (s, method) in sols.iter().zip(["fast", "dnn", "sn", "hl"]) {
         assert_eq!(s["method"], method);
         assert_eq!(s["branch"], "single");
         assert_eq!(s["converged"], true);
@@ -238,11 +238,26 @@ fn solve_json_has_the_contract_shape() {
         }
         assert!(s["seconds"].as_f64().unwrap() > 0.0);
         let hist = s["residual_history"].as_array().unwrap();
-        assert_eq!(hist.len() as u64, s["iterations"].as_u64().unwrap() + 1);
-        assert!(s["message"].is_null());
+        if method != "fast" {
+            assert_eq!(hist.len() as u64, s["iterations"].as_u64().unwrap() + 1);
+        }
+        // The network methods may note that the leg is outside their training box.
+        let note = s["message"].as_str().unwrap_or("");
+        assert!(s["message"].is_null() || note.contains("network"), "{note}");
     }
-    let v_sn = vec3(&sols[0]["v0"]);
-    let v_hl = vec3(&sols[1]["v0"]);
+    for s in sols {
+        let v = vec3(&s["v0"]);
+        let v_sn = vec3(&sols[2]["v0"]);
+        for k in 0..3 {
+            assert!(
+                (v[k] - v_sn[k]).abs() < 1e-6,
+                "{} vs sn: {v:?} {v_sn:?}",
+                s["method"]
+            );
+        }
+    }
+    let v_sn = vec3(&sols[2]["v0"]);
+    let v_hl = vec3(&sols[3]["v0"]);
     for k in 0..3 {
         assert!((v_sn[k] - v_hl[k]).abs() < 1e-6, "{v_sn:?} vs {v_hl:?}");
     }
@@ -260,12 +275,14 @@ fn solve_json_has_the_contract_shape() {
     // The table names the methods and says whether they converged.
     let out = j2l(&[
         "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "5000000", "--revs", "2",
-        "--branch", "right",
+        "--branch", "right", "--method", "all",
     ]);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(out.status.success());
     assert!(
-        text.contains("sn")
+        text.contains("fast")
+            && text.contains("dnn")
+            && text.contains("sn")
             && text.contains("hl")
             && text.contains("right")
             && text.contains("yes"),

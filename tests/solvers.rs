@@ -6,8 +6,10 @@ mod cases;
 
 use j2lambert::dynamics::{PropagationOptions, State, propagate, propagate_with_velocity_partials};
 use j2lambert::kepler::{Branch, Direction, min_tof_s, solve_lambert_branch};
+use j2lambert::learn::library::ModelLibrary;
 use j2lambert::solve::{
     Leg, LegError, Method, Solution, SolveError, SolveOptions, hl, shooting, solve,
+    solve_with_model,
 };
 use j2lambert::{Body, Matrix3, Vector3};
 
@@ -54,7 +56,17 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
     assert!((vf - s.vf).norm() <= 1e-9, "vf differs from re-propagation");
     assert_eq!(s.converged, s.miss_km < opts.tol_km);
     if s.converged {
-        assert!(s.message.is_none() || s.impact, "{:?}", s.message);
+        // A converged solution carries a message only to warn: an impact, a missing or
+        // out-of-range network, or fast's fallback to finite differences.
+        let note = s.message.as_deref().unwrap_or("");
+        assert!(
+            s.message.is_none()
+                || s.impact
+                || note.contains("network")
+                || note.contains("fell back"),
+            "{:?}",
+            s.message
+        );
     } else {
         assert!(s.message.is_some());
     }
@@ -62,6 +74,16 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
     // One entry per iterate; the last iteration has none when its step could not be
     // propagated (and that ended the solve).
     let n = s.residual_history.len();
+    if s.method == Method::Fast {
+        // fast records re-measurements and its fallback's restart as entries of their own,
+        // and its early entries come from loose propagations (not the verified miss).
+        assert!(
+            n >= s.iterations.min(1),
+            "{n} entries for {} iterations",
+            s.iterations
+        );
+        return check_counters(s);
+    }
     assert!(
         n == s.iterations + 1 || (n == s.iterations && !s.converged),
         "{n} entries for {} iterations",
@@ -77,7 +99,14 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
         "returned miss {} is not the best of the history {best}",
         s.miss_km
     );
-    assert_eq!(s.guess_v0, s.kepler_v0);
+    check_counters(s);
+}
+
+/// The per-method propagation and Keplerian-solve counts, and the timing.
+fn check_counters(s: &Solution) {
+    if !s.method.uses_network() {
+        assert_eq!(s.guess_v0, s.kepler_v0);
+    }
     match s.method {
         Method::Sn => {
             assert_eq!(s.propagations, 1 + 4 * s.iterations);
@@ -87,8 +116,21 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
             assert_eq!(s.kepler_solves, 1 + s.iterations);
             assert!(s.propagations <= 1 + s.iterations && s.propagations >= 1);
         }
+        Method::Dnn => {
+            // The Keplerian miss for the network, then the paper's 4 i + 1 (or sn's count
+            // when there is no network).
+            let with_net = s.guess_v0 != s.kepler_v0;
+            assert_eq!(s.propagations, 1 + with_net as usize + 4 * s.iterations);
+            assert_eq!(s.kepler_solves, 1);
+        }
+        Method::Fast => {
+            assert_eq!(s.kepler_solves, 1);
+            assert!(s.stm_propagations <= 1);
+        }
     }
-    assert_eq!(s.stm_propagations, 0);
+    if s.method != Method::Fast {
+        assert_eq!(s.stm_propagations, 0);
+    }
     assert!(s.seconds > 0.0 && s.seconds.is_finite());
 }
 
@@ -134,11 +176,20 @@ fn recovers_known_truths_on_random_jupiter_legs() {
     let body = jupiter();
     let opts = SolveOptions::default();
     let per_n = 8;
-    let mut tallies = [Tally::default(), Tally::default()];
+    let lib = ModelLibrary::builtin();
+    let model = lib.get("jupiter").map(|e| &e.guess);
+    assert!(model.is_some(), "the Jupiter model is built in");
+    let mut tallies = [
+        Tally::default(),
+        Tally::default(),
+        Tally::default(),
+        Tally::default(),
+    ];
     for revs in 0..=10u32 {
         for case in cases::draw_many(7, &body, revs, per_n) {
-            for (k, method) in [Method::Sn, Method::Hl].into_iter().enumerate() {
-                let s = solve(&case.leg, method, &opts).unwrap();
+            let methods = [Method::Sn, Method::Hl, Method::Dnn, Method::Fast];
+            for (k, method) in methods.into_iter().enumerate() {
+                let s = solve_with_model(&case.leg, method, &opts, model).unwrap();
                 check_invariants(&case.leg, &s, &opts);
                 assert_eq!(s.kepler_v0, case.v0_kepler);
                 let t = &mut tallies[k];
@@ -177,8 +228,20 @@ fn recovers_known_truths_on_random_jupiter_legs() {
             }
         }
     }
-    let [sn, hl] = &tallies;
-    eprintln!("sn: {sn:?}\nhl: {hl:?}");
+    let [sn, hl, dnn, fast] = &tallies;
+    eprintln!("sn: {sn:?}\nhl: {hl:?}\ndnn: {dnn:?}\nfast: {fast:?}");
+    // The network-seeded methods converge everywhere (the paper's claim for dnn; fast falls
+    // back to dnn's correction when its own stalls), mostly to the generating solution.
+    assert_eq!(fast.converged, fast.cases, "fast: {fast:?}");
+    assert_eq!(
+        dnn.converged + dnn.failed_near_fold,
+        dnn.cases,
+        "dnn: {dnn:?}"
+    );
+    assert!(
+        fast.other <= 3 && dnn.other <= 3,
+        "dnn {dnn:?}, fast {fast:?}"
+    );
     eprintln!(
         "sn convergence ratio {:.3}, hl {:.3}",
         sn.converged as f64 / sn.cases as f64,
@@ -225,10 +288,16 @@ fn two_body_limit_returns_the_keplerian_solution() {
                 let s = solve(&case.leg, method, &opts).unwrap();
                 check_invariants(&case.leg, &s, &opts);
                 assert!(s.converged, "{method} N={revs}: {:?}", s.message);
-                assert!(s.iterations <= 1, "{method} N={revs}: {}", s.iterations);
+                // fast's first iterates are propagated loosely, so it may re-measure the exact
+                // Keplerian velocity at tighter tolerances before it verifies it.
+                let cap = if method == Method::Fast { 4 } else { 1 };
+                assert!(s.iterations <= cap, "{method} N={revs}: {}", s.iterations);
                 let d = (s.v0 - kep.v0).norm();
                 worst = worst.max(d);
-                assert!(d <= 1e-9, "{method} N={revs}: |v0 - Kepler| = {d:e}");
+                // fast may stop at another velocity within the tolerance (its last step came
+                // from a loose propagation): a metre at arrival is ~1e-9 km/s at departure.
+                let bound = if method == Method::Fast { 1e-8 } else { 1e-9 };
+                assert!(d <= bound, "{method} N={revs}: |v0 - Kepler| = {d:e}");
                 // The generating velocity is the same solution (to the integrator's accuracy).
                 assert!((s.v0 - case.v0_true).norm() <= 1e-8);
             }

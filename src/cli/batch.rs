@@ -21,7 +21,8 @@ use super::parse;
 use crate::Vector3;
 use crate::body::Body;
 use crate::kepler::{Branch, Direction};
-use crate::solve::{Leg, Method, SolveOptions, branches_for, solve};
+use crate::learn::library::ModelLibrary;
+use crate::solve::{Leg, Method, SolveOptions, branches_for, solve_with_model};
 use anyhow::Context;
 use rayon::prelude::*;
 use serde_json::{Map, Value, json};
@@ -47,6 +48,8 @@ pub struct Args {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    #[command(flatten)]
+    pub models: super::models::ModelArgs,
 }
 
 /// One parsed input line: the legs to solve (one per branch).
@@ -159,7 +162,13 @@ fn parse_case(text: &str) -> Result<Case, (Value, String)> {
 }
 
 /// Solves one input line into its output line (without the newline).
-fn process(line_no: usize, text: &str, method: Method, opts: &SolveOptions) -> String {
+fn process(
+    line_no: usize,
+    text: &str,
+    method: Method,
+    opts: &SolveOptions,
+    lib: &ModelLibrary,
+) -> String {
     let error = |id: Value, e: String| json!({"id": id, "error": format!("line {line_no}: {e}")});
     let out = match parse_case(text) {
         Err((id, e)) => error(id, e),
@@ -167,7 +176,8 @@ fn process(line_no: usize, text: &str, method: Method, opts: &SolveOptions) -> S
             let mut sols = Vec::with_capacity(case.legs.len());
             let mut failed = None;
             for leg in &case.legs {
-                match solve(leg, method, opts) {
+                let model = lib.get(&leg.body.name).map(|e| &e.guess);
+                match solve_with_model(leg, method, opts, model) {
                     Ok(s) => sols.push(json!({
                         "branch": s.branch.to_string(),
                         "converged": s.converged,
@@ -232,6 +242,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         indicatif::ProgressBar::hidden()
     };
     let method = args.method;
+    let lib = if method.uses_network() {
+        args.models.library()
+    } else {
+        ModelLibrary::default()
+    };
+    let lib = &lib;
     let (tx, rx) = mpsc::channel::<(usize, String)>();
     let mut write_result = Ok(());
     std::thread::scope(|scope| {
@@ -244,7 +260,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                     .enumerate()
                     .for_each_with(tx, |tx, (i, text)| {
                         // A closed receiver means output failed; the remaining work is moot.
-                        let _ = tx.send((i, process(i + 1, text, method, opts)));
+                        let _ = tx.send((i, process(i + 1, text, method, opts, lib)));
                     });
             });
         });

@@ -6,7 +6,7 @@ use super::parse;
 use crate::Vector3;
 use crate::body::Body;
 use crate::kepler::{Branch, Direction};
-use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve};
+use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve_with_model};
 
 /// Arguments of `j2lambert solve`.
 #[derive(clap::Args, Debug)]
@@ -36,8 +36,8 @@ pub struct Args {
     /// Departure-orbit normal x,y,z, needed when r0 and rf are (anti-)parallel.
     #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
     pub normal: Option<Vector3<f64>>,
-    /// Method: sn, hl, or all.
-    #[arg(long, default_value = "all", value_parser = parse::methods)]
+    /// Method: fast (the default), dnn, sn, hl, or all.
+    #[arg(long, default_value = "fast", value_parser = parse::methods)]
     pub method: parse::Methods,
     /// Convergence tolerance on the terminal miss (km).
     #[arg(long, default_value_t = SolveOptions::default().tol_km, value_parser = parse::positive)]
@@ -48,6 +48,8 @@ pub struct Args {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    #[command(flatten)]
+    pub models: super::models::ModelArgs,
 }
 
 /// The JSON of one solution (the `solve --json` contract).
@@ -88,6 +90,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         max_iterations: args.max_iterations,
         ..SolveOptions::default()
     };
+    let lib = if args.method.0.iter().any(|m| m.uses_network()) {
+        args.models.library()
+    } else {
+        Default::default()
+    };
+    let model = lib.get(&args.body.name).map(|e| &e.guess);
     let mut solutions = Vec::new();
     for &branch in &branches {
         let leg = Leg {
@@ -101,7 +109,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             normal: args.normal,
         };
         for &method in &args.method.0 {
-            solutions.push(solve(&leg, method, &opts)?);
+            solutions.push(solve_with_model(&leg, method, &opts, model)?);
         }
     }
     if args.json {

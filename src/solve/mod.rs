@@ -34,6 +34,9 @@
 //!   verification included), `stm_propagations` those with the STM or velocity partials,
 //!   `kepler_solves` every Keplerian Lambert call.
 
+pub mod dnn;
+pub mod fast;
+pub mod guess;
 pub mod hl;
 pub mod leg;
 pub mod shooting;
@@ -44,6 +47,7 @@ pub use leg::{Leg, LegError, branches_for};
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::kepler::{Branch, LambertError};
+use crate::learn::igg::GuessModel;
 use std::fmt;
 use std::str::FromStr;
 
@@ -51,6 +55,10 @@ use std::str::FromStr;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
+    /// The default: network guess, Broyden correction with inexact propagations ([`fast`]).
+    Fast,
+    /// The paper's method: network guess, forward-difference Newton ([`dnn`]).
+    Dnn,
     /// Newton shooting from the Keplerian solution, forward-difference Jacobian ([`sn`]).
     Sn,
     /// Homotopic perturbed Lambert, virtual-target form ([`hl`]).
@@ -59,12 +67,19 @@ pub enum Method {
 
 impl Method {
     /// Every method, in display order.
-    pub const ALL: &'static [Method] = &[Method::Sn, Method::Hl];
+    pub const ALL: &'static [Method] = &[Method::Fast, Method::Dnn, Method::Sn, Method::Hl];
+
+    /// Whether the method starts from a network guess (and so wants a model).
+    pub fn uses_network(self) -> bool {
+        matches!(self, Method::Fast | Method::Dnn)
+    }
 
     /// The method's iteration cap when [`SolveOptions::max_iterations`] is `None`
     /// (Yang et al. 2022, Table 5).
     pub fn default_max_iterations(self) -> usize {
         match self {
+            Method::Fast => fast::MAX_ITERATIONS,
+            Method::Dnn => dnn::MAX_ITERATIONS,
             Method::Sn => sn::MAX_ITERATIONS,
             Method::Hl => hl::MAX_ITERATIONS,
         }
@@ -74,6 +89,8 @@ impl Method {
 impl fmt::Display for Method {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {
+            Method::Fast => "fast",
+            Method::Dnn => "dnn",
             Method::Sn => "sn",
             Method::Hl => "hl",
         })
@@ -193,10 +210,24 @@ impl From<LambertError> for SolveError {
     }
 }
 
-/// Solves `leg` with `method` (see the module documentation for the contract).
+/// Solves `leg` with `method` (see the module documentation for the contract), without a
+/// network: `fast` and `dnn` then start from the Keplerian guess and say so.
 pub fn solve(leg: &Leg, method: Method, opts: &SolveOptions) -> Result<Solution, SolveError> {
+    solve_with_model(leg, method, opts, None)
+}
+
+/// Solves `leg` with `method`; `fast` and `dnn` start from `model`'s guess (the model of the
+/// leg's body, e.g. from [`crate::learn::library::ModelLibrary::get`]).
+pub fn solve_with_model(
+    leg: &Leg,
+    method: Method,
+    opts: &SolveOptions,
+    model: Option<&GuessModel>,
+) -> Result<Solution, SolveError> {
     leg.validate()?;
     match method {
+        Method::Fast => fast::solve(leg, opts, model),
+        Method::Dnn => dnn::solve(leg, opts, model),
         Method::Sn => sn::solve(leg, opts),
         Method::Hl => hl::solve(leg, opts),
     }

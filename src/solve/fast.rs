@@ -1,0 +1,237 @@
+//! `fast`: j2lambert's default — the network's guess (the same IGG as `dnn`), corrected by a
+//! Broyden quasi-Newton iteration with an inexact-Newton tolerance schedule.
+//!
+//! Design (measured against `dnn`, `sn` and `hl` with `j2lambert bench`; the costs are in
+//! plain-propagation equivalents, PE, the time of one J2 propagation of the leg at the leg's
+//! tolerance):
+//! - The Jacobian d r_f / d v0 is propagated once: the first iterate (the network's guess)
+//!   carries the velocity partials (18 variational equations, about 2x a plain propagation,
+//!   and at the loose tolerance a first iterate needs), and Broyden's rank-one update refines
+//!   it from each later iterate. A finite-difference Jacobian costs 3 PE per iteration. (The
+//!   two-body sensitivity, free to compute, was measured as the starting Jacobian first: it is
+//!   5–20 % off the J2 one at 10 revolutions, which cost 2–4 more iterations and stalled some
+//!   legs.)
+//! - Inexact Newton: an iterate whose miss will be hundreds of km does not need a 1e-12
+//!   propagation. Each propagation's relative tolerance is chosen so that its expected error
+//!   (about [`ERROR_GAIN`] x rel_tol x |rf| over 10 revolutions, measured) is a tenth of the
+//!   miss expected at that iterate; DOP853's cost falls as tol^(-1/8), so a 1e-8 propagation
+//!   costs ~0.3 PE. Only the last iterate is propagated at the leg's tolerance, and that
+//!   propagation is also the verification.
+//! - The Keplerian solution is propagated once, at [`GUESS_REL_TOL`], to give the network its
+//!   input (the miss drf); the network needs drf to ~1 %, not to a metre.
+//! - Safeguards: a step that does not reduce the miss is halved (the Jacobian still learns
+//!   from it); after [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`]
+//!   iterations, the solve falls back to forward-difference Newton at the leg's tolerance from
+//!   the best iterate (the `dnn` correction), and says so in the message.
+//! - Without a model for the leg's body it starts from the Keplerian guess and says so.
+
+use super::guess::{network_start, with_note};
+use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop};
+use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use crate::Vector3;
+use crate::dynamics::PropagationOptions;
+use crate::learn::igg::GuessModel;
+
+/// Iteration cap when none is given (Broyden and fallback iterations together).
+pub const MAX_ITERATIONS: usize = 2000;
+/// Broyden iterations before falling back to finite-difference Newton.
+pub const BROYDEN_CAP: usize = 40;
+/// Steps that reduce the miss by less than half before falling back.
+pub const MAX_STALLS: usize = 4;
+/// Relative tolerance of the propagation of the Keplerian guess that feeds the network.
+pub const GUESS_REL_TOL: f64 = 1e-8;
+/// The network guess's miss is expected to be this fraction of the Keplerian one (measured
+/// medians: 0.03–0.12 of it at N = 0–9; `j2lambert validate`).
+pub const FIRST_EXPECTED_FRACTION: f64 = 0.05;
+/// Loosest relative tolerance used for an iterate.
+pub const LOOSEST_REL_TOL: f64 = 1e-7;
+/// Position error of a propagation over its rel_tol and |rf| (measured: 1.3e-3 km at 1e-12 on
+/// a 10-revolution Jupiter orbit with a = 7.1e5 km, i.e. ~1.8e3; 1e3 is the typical value).
+pub const ERROR_GAIN: f64 = 1e4;
+
+/// Solves a validated leg; prefer [`super::solve_with_model`], which validates first.
+pub fn solve(
+    leg: &Leg,
+    opts: &SolveOptions,
+    model: Option<&GuessModel>,
+) -> Result<Solution, SolveError> {
+    let mut sh = Shooter::new(leg, opts);
+    let kep = sh.keplerian()?;
+    let guess_prop = loosened(&opts.propagation, GUESS_REL_TOL);
+    let start = match network_start(&mut sh, kep.v0, model, guess_prop) {
+        Ok(s) => s,
+        Err(stop) => return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop)),
+    };
+    let kepler_miss = sh.best().map_or(f64::INFINITY, |b| b.miss_km);
+    let first_expected = if start.v0 != kep.v0 {
+        FIRST_EXPECTED_FRACTION * kepler_miss
+    } else {
+        kepler_miss
+    };
+    let (stop, fallback) = broyden(&mut sh, start.v0, first_expected, opts.cap(Method::Fast));
+    let mut sol = sh.finish(Method::Fast, kep.v0, start.v0, stop);
+    sol.message = with_note(sol.message, start.note);
+    sol.message = with_note(sol.message, fallback);
+    Ok(sol)
+}
+
+/// The leg's propagation options with the relative (and, in proportion, absolute) tolerance
+/// raised to `rel_tol` when that is looser.
+fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
+    let rel = rel_tol.max(full.rel_tol);
+    PropagationOptions {
+        rel_tol: rel,
+        abs_tol: full.abs_tol * rel / full.rel_tol,
+        ..*full
+    }
+}
+
+/// Relative tolerance whose expected error is a tenth of `expected_miss_km`.
+fn tolerance_for(
+    full: &PropagationOptions,
+    expected_miss_km: f64,
+    scale_km: f64,
+) -> PropagationOptions {
+    let rel = (0.1 * expected_miss_km / (ERROR_GAIN * scale_km)).min(LOOSEST_REL_TOL);
+    if rel.is_nan() {
+        return loosened(full, LOOSEST_REL_TOL);
+    }
+    loosened(full, rel)
+}
+
+/// Broyden iteration from `v_start`; returns why it stopped and, if it fell back to
+/// finite-difference Newton, a note saying so.
+fn broyden(
+    sh: &mut Shooter,
+    v_start: Vector3<f64>,
+    first_expected_km: f64,
+    cap: usize,
+) -> (Stop, Option<String>) {
+    let full = sh.opts.propagation;
+    let tol_km = sh.opts.tol_km;
+    let scale = sh.leg.rf.norm();
+    // The first iterate carries the velocity partials: an exact J2 Jacobian for ~2 PE at full
+    // tolerance, much less at the loose tolerance a first iterate needs.
+    sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
+    let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
+        Ok(x) => x,
+        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed"),
+    };
+    if first.miss_km < 0.3 * first_expected_km {
+        match remeasure(sh, &first, scale) {
+            Ok(it) => first = it,
+            Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed"),
+        }
+    }
+    sh.record(first.miss_km);
+    let mut cur = first;
+    let mut prev: Option<Iterate> = None;
+    let mut last_step = Vector3::zeros();
+    let mut stalls = 0;
+    let mut expected;
+    loop {
+        let at_full = sh.iteration_propagation == full;
+        if cur.miss_km < tol_km && at_full {
+            return (Stop::Converged, None);
+        }
+        if sh.iterations >= cap {
+            return (Stop::CapReached { cap }, None);
+        }
+        if sh.iterations >= BROYDEN_CAP.min(cap) {
+            return fall_back(sh, cur.v0, cap, "Broyden iteration cap");
+        }
+        let mut v = if cur.miss_km < tol_km {
+            // Met the tolerance at a loose propagation: verify at the leg's tolerance.
+            sh.iteration_propagation = full;
+            expected = 0.0;
+            cur.v0
+        } else {
+            let moved = prev.as_ref().filter(|p| p.v0 != cur.v0);
+            if let Some(p) = moved {
+                let dv = cur.v0 - p.v0;
+                jac +=
+                    (cur.deviation - p.deviation - jac * dv) * dv.transpose() / dv.norm_squared();
+                if cur.miss_km > 0.5 * p.miss_km {
+                    stalls += 1;
+                    if stalls > MAX_STALLS {
+                        let best = sh.best().map_or(cur.v0, |b| b.v0);
+                        return fall_back(sh, best, cap, "slow Broyden progress");
+                    }
+                }
+            }
+            let worse = moved.filter(|p| cur.miss_km > p.miss_km).cloned();
+            if let Some(p) = worse {
+                // Worse than before: halve the step from the previous iterate.
+                last_step *= 0.5;
+                expected = p.miss_km;
+                sh.iteration_propagation = tolerance_for(&full, expected, scale);
+                cur = p;
+                cur.v0 + last_step
+            } else {
+                let Some(step) = jac.lu().solve(&(-cur.deviation)) else {
+                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian");
+                };
+                if !step.iter().all(|c| c.is_finite()) {
+                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step");
+                }
+                let ratio = prev
+                    .as_ref()
+                    .map_or(0.02, |p| (cur.miss_km / p.miss_km).clamp(1e-3, 1.0));
+                expected = (ratio * cur.miss_km).max(0.1 * tol_km);
+                sh.iteration_propagation = tolerance_for(&full, expected, scale);
+                last_step = step;
+                cur.v0 + step
+            }
+        };
+        sh.iterations += 1;
+        let it = loop {
+            let measured = sh.evaluate(v).and_then(|it| {
+                if it.miss_km < 0.3 * expected && sh.iteration_propagation != full {
+                    remeasure(sh, &it, scale)
+                } else {
+                    Ok(it)
+                }
+            });
+            match measured {
+                Ok(it) => break it,
+                // A failed trial (e.g. an arc through the centre): back off towards cur.
+                Err(stop) if stalls >= MAX_STALLS => return (stop, None),
+                Err(_) => {
+                    stalls += 1;
+                    last_step *= 0.5;
+                    v = cur.v0 + last_step;
+                }
+            }
+        };
+        sh.record(it.miss_km);
+        prev = Some(std::mem::replace(&mut cur, it));
+    }
+}
+
+/// Propagates `it`'s velocity again at the tolerance its (smaller than expected) miss calls
+/// for: a miss well below the one the tolerance was chosen for may be mostly propagation error.
+fn remeasure(sh: &mut Shooter, it: &Iterate, scale: f64) -> Result<Iterate, Stop> {
+    sh.iteration_propagation = tolerance_for(&sh.opts.propagation, it.miss_km, scale);
+    sh.evaluate(it.v0)
+}
+
+/// Forward-difference Newton at the leg's tolerance from `from` (the `dnn` correction).
+fn fall_back(
+    sh: &mut Shooter,
+    from: Vector3<f64>,
+    cap: usize,
+    why: &str,
+) -> (Stop, Option<String>) {
+    sh.iteration_propagation = sh.opts.propagation;
+    let after = sh.iterations;
+    let stop = sh.newton(
+        from,
+        Jacobian::ForwardDifference {
+            dv_km_s: FD_STEP_KM_S,
+        },
+        cap,
+    );
+    let note =
+        format!("{why}: fell back to finite-difference Newton after {after} Broyden iterations");
+    (stop, Some(note))
+}

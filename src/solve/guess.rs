@@ -1,0 +1,100 @@
+//! The network's starting velocity for the DNN-seeded methods (Yang et al. 2022, Sec. IV, the
+//! IGG): propagate the Keplerian solution v_d under J2 to get its miss drf, feed
+//! [r0, v_d, drf, tof] to the body's guess model, and start from v_d + dv0.
+
+use super::Leg;
+use super::shooting::{Shooter, Stop};
+use crate::Vector3;
+use crate::dynamics::PropagationOptions;
+use crate::learn::features::GuessContext;
+use crate::learn::igg::GuessModel;
+
+/// A starting velocity and, when it is not the network's, why.
+pub struct Start {
+    pub v0: Vector3<f64>,
+    /// A note for the solution's message (no model, body mismatch, leg outside the model's
+    /// training box, no usable guess).
+    pub note: Option<String>,
+}
+
+/// The model to use for `leg`, or the note that says why there is none.
+pub fn usable_model<'m>(
+    leg: &Leg,
+    model: Option<&'m GuessModel>,
+) -> Result<&'m GuessModel, String> {
+    let Some(model) = model else {
+        return Err(format!(
+            "no network for body {}: started from the Keplerian guess",
+            leg.body.name
+        ));
+    };
+    if !model.matches_body(&leg.body) {
+        return Err(format!(
+            "the {} network was trained for other constants than body {}: started from the \
+             Keplerian guess",
+            model.body.name, leg.body.name
+        ));
+    }
+    Ok(model)
+}
+
+/// The network-corrected start from the Keplerian velocity `v_d`, propagating v_d once
+/// (counted) at `prop`. Falls back to `v_d` with a note when there is no usable model.
+pub fn network_start(
+    sh: &mut Shooter,
+    v_d: Vector3<f64>,
+    model: Option<&GuessModel>,
+    prop: PropagationOptions,
+) -> Result<Start, Stop> {
+    let model = match usable_model(sh.leg, model) {
+        Ok(m) => m,
+        Err(note) => {
+            return Ok(Start {
+                v0: v_d,
+                note: Some(note),
+            });
+        }
+    };
+    let saved = sh.iteration_propagation;
+    sh.iteration_propagation = prop;
+    let kepler = sh.evaluate(v_d);
+    sh.iteration_propagation = saved;
+    Ok(corrected_start(sh.leg, model, v_d, -kepler?.deviation))
+}
+
+/// v_d plus the network's correction for the Keplerian miss `drf` = rf - r_f(v_d).
+pub fn corrected_start(
+    leg: &Leg,
+    model: &GuessModel,
+    v_d: Vector3<f64>,
+    drf: Vector3<f64>,
+) -> Start {
+    let ctx = GuessContext {
+        r0: leg.r0,
+        v_d,
+        drf,
+        tof_s: leg.tof_s,
+    };
+    let mut note = None;
+    if !model.in_training_range(&leg.r0, &v_d, leg.tof_s) {
+        note = Some(format!(
+            "the leg lies outside the {} network's training ranges: its guess may be poor",
+            model.body.name
+        ));
+    }
+    match model.correction(&ctx) {
+        Some(dv) => Start { v0: v_d + dv, note },
+        None => Start {
+            v0: v_d,
+            note: Some("the network gave no usable guess: started from the Keplerian guess".into()),
+        },
+    }
+}
+
+/// Appends a note to a solution message (keeping any existing one).
+pub fn with_note(message: Option<String>, note: Option<String>) -> Option<String> {
+    match (message, note) {
+        (Some(m), Some(n)) => Some(format!("{m}; {n}")),
+        (m, n) => m.or(n),
+    }
+}
