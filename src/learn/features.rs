@@ -115,6 +115,11 @@ pub fn linear_correction(body: &Body, ctx: &GuessContext) -> Vector3<f64> {
 const DRF_SCALE_KM: f64 = 10.0;
 /// Scale of the asinh compression of dv0 components in `dv2-rtn`, km/s.
 const DV_SCALE_KM_S: f64 = 1e-3;
+/// Largest correction (component or magnitude) an output decodes to, km/s, so an input far
+/// outside the training set cannot make the asinh/log decoding explode. Ten times the training
+/// cut: larger corrections than that were seen to be both rare and sometimes useful (Jupiter's
+/// validation mean error rose from 8.7 to 14.3 m/s with a 1 km/s cap).
+pub const MAX_DV_KM_S: f64 = 5.0;
 /// Floor of log10 magnitudes, so an exactly zero vector stays finite (1e-12 km or km/s).
 const LOG_FLOOR: f64 = -12.0;
 
@@ -225,12 +230,14 @@ pub fn decode_outputs(
         }
         SampleForm::Dv2Sph => {
             let phi = ctx.r0.y.atan2(ctx.r0.x);
-            let local = crate::kepler::from_spherical(&[10f64.powf(out[0]), out[1], out[2]]);
+            let mag = 10f64.powf(out[0].min(MAX_DV_KM_S.log10()));
+            let local = crate::kepler::from_spherical(&[mag, out[1], out[2]]);
             rotate_z(&local, -phi)
         }
         SampleForm::Dv2Rtn => {
             let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
-            let c = out.map(|o| o.sinh() * DV_SCALE_KM_S);
+            let limit = (MAX_DV_KM_S / DV_SCALE_KM_S).asinh();
+            let c = out.map(|o| o.clamp(-limit, limit).sinh() * DV_SCALE_KM_S);
             r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
         }
     }

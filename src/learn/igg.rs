@@ -6,7 +6,9 @@
 //! is flagged by [`GuessModel::in_training_range`]; the guess is still given.
 
 use super::LearnError;
-use super::features::{GuessContext, SampleForm, decode_outputs, encode_inputs, inputs_finite};
+use super::features::{
+    GuessContext, MAX_DV_KM_S, SampleForm, decode_outputs, encode_inputs, inputs_finite,
+};
 use super::model_file::Model;
 use super::ranges::SampleRanges;
 use crate::Vector3;
@@ -75,7 +77,9 @@ impl GuessModel {
     }
 
     /// The predicted correction dv0 (km/s), or None when the inputs are not finite (e.g. the
-    /// Keplerian guess is unbound) or the output is unusable.
+    /// Keplerian guess is unbound) or the output is unusable: not finite, or larger than
+    /// [`MAX_DV_KM_S`] (in `dv2-lin` a near-singular two-body sensitivity can make the linear part
+    /// explode: 150 km/s was seen on a Saturn validation case).
     pub fn correction(&self, ctx: &GuessContext) -> Option<Vector3<f64>> {
         let mut x = [0.0; 16];
         let n = self.form.inputs();
@@ -86,7 +90,7 @@ impl GuessModel {
         let mut y = [0.0; 3];
         self.model.predict(&x[..n], &mut y);
         let dv = decode_outputs(self.form, &self.body, ctx, &y);
-        dv.iter().all(|c| c.is_finite()).then_some(dv)
+        (dv.iter().all(|c| c.is_finite()) && dv.norm() <= MAX_DV_KM_S).then_some(dv)
     }
 
     /// Whether the departure state [r0, v] and tof lie inside the box the model was trained

@@ -100,7 +100,8 @@ fn evaluate(
     opts: &PropagationOptions,
 ) -> Option<Case> {
     let ctx = context(s);
-    let corr = model.correction(&ctx)?;
+    // Without a usable guess the solvers start from the Keplerian one: count it as that.
+    let corr = model.correction(&ctx).unwrap_or_else(Vector3::zeros);
     let v_g = s.v_d + corr;
     let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
     Some(Case {
