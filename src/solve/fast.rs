@@ -1,29 +1,30 @@
 //! `fast`: j2lambert's default — the network's guess (the same IGG as `dnn`), corrected by a
-//! Broyden quasi-Newton iteration with an inexact-Newton tolerance schedule.
+//! virtual-target iteration whose early iterates are propagated at looser tolerances.
 //!
-//! Design (measured against `dnn`, `sn` and `hl` with `j2lambert bench`; the costs are in
-//! plain-propagation equivalents, PE, the time of one J2 propagation of the leg at the leg's
-//! tolerance):
-//! - The Jacobian d r_f / d v0 is propagated once: the first iterate (the network's guess)
-//!   carries the velocity partials (18 variational equations, about 2x a plain propagation,
-//!   and at the loose tolerance a first iterate needs), and Broyden's rank-one update refines
-//!   it from each later iterate. A finite-difference Jacobian costs 3 PE per iteration. (The
-//!   two-body sensitivity, free to compute, was measured as the starting Jacobian first: it is
-//!   5–20 % off the J2 one at 10 revolutions, which cost 2–4 more iterations and stalled some
-//!   legs.)
-//! - Inexact Newton: an iterate whose miss will be hundreds of km does not need a 1e-12
-//!   propagation. Each propagation's relative tolerance is chosen so that its expected error
-//!   (about [`ERROR_GAIN`] x rel_tol x |rf| over 10 revolutions, measured) is a tenth of the
-//!   miss expected at that iterate; DOP853's cost falls as tol^(-1/8), so a 1e-8 propagation
-//!   costs ~0.3 PE. Only the last iterate is propagated at the leg's tolerance, and that
-//!   propagation is also the verification.
-//! - The Keplerian solution is propagated once, at [`GUESS_REL_TOL`], to give the network its
-//!   input (the miss drf); the network needs drf to ~1 %, not to a metre.
-//! - Safeguards: a step that does not reduce the miss is halved (the Jacobian still learns
-//!   from it); after [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`]
-//!   iterations, the solve falls back to forward-difference Newton at the leg's tolerance from
-//!   the best iterate (the `dnn` correction), and says so in the message.
-//! - Without a model for the leg's body it starts from the Keplerian guess and says so.
+//! Stages (costs in plain-propagation equivalents, PE: the time of one J2 propagation of the
+//! leg at the leg's tolerance; measured with `examples/solver_stats.rs`, see the README):
+//! 1. The Keplerian solution is propagated once at [`GUESS_REL_TOL`] (~0.3 PE) to give the
+//!    network its input, the miss drf; the network needs drf to ~1 %, not to a metre.
+//! 2. Virtual target ([`virtual_target`]), as in `hl` but with the full step: the aim point
+//!    starts at the two-body arrival of the guess (so its Keplerian solution is the guess), each
+//!    iterate costs one Keplerian solve and one propagation, and the aim moves against the
+//!    deviation through an aim Jacobian that starts as the identity and is refined by Broyden's
+//!    update. It contracts the miss ~100–300x per iteration on the paper's Jupiter legs, so
+//!    from the network's ~10–1000 km two or three iterations reach a metre.
+//! 3. Inexact propagation: an iterate whose miss will be hundreds of km does not need a 1e-12
+//!    propagation. Each one's relative tolerance is chosen so that its expected error (about
+//!    [`ERROR_GAIN`] x rel_tol x |rf|) is a tenth of the miss expected there (DOP853's cost falls
+//!    as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the expectation is re-measured
+//!    tighter, and only the last iterate is propagated at the leg's tolerance — that
+//!    propagation is also the verification.
+//! 4. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
+//!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
+//!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
+//!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
+//!    falls back to forward-difference Newton at the leg's tolerance (the `dnn` correction).
+//!    Each hand-over is said in the message.
+//!
+//! Without a model for the leg's body it starts from the Keplerian guess and says so.
 
 use super::guess::{network_start, with_note};
 use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop};
@@ -34,6 +35,10 @@ use crate::learn::igg::GuessModel;
 
 /// Iteration cap when none is given (Broyden and fallback iterations together).
 pub const MAX_ITERATIONS: usize = 2000;
+/// Virtual-target iterations before handing over to Broyden.
+pub const VT_CAP: usize = 30;
+/// A virtual-target iteration that shrinks the miss by less than this hands over to Broyden.
+pub const VT_MAX_RATIO: f64 = 0.5;
 /// Broyden iterations before falling back to finite-difference Newton.
 pub const BROYDEN_CAP: usize = 40;
 /// Steps that reduce the miss by less than half before falling back.
@@ -68,7 +73,18 @@ pub fn solve(
     } else {
         kepler_miss
     };
-    let (stop, fallback) = broyden(&mut sh, start.v0, first_expected, opts.cap(Method::Fast));
+    let cap = opts.cap(Method::Fast);
+    let (stop, fallback) = match virtual_target(&mut sh, start.v0, first_expected, cap) {
+        Ok(stop) => (stop, None),
+        Err(why) => {
+            let (from, expected) = sh
+                .best()
+                .map_or((start.v0, first_expected), |b| (b.v0, b.miss_km));
+            let (stop, note) = broyden(&mut sh, from, expected, cap);
+            let note = with_note(Some(format!("{why}: continued with Broyden")), note);
+            (stop, note)
+        }
+    };
     let mut sol = sh.finish(Method::Fast, kep.v0, start.v0, stop);
     sol.message = with_note(sol.message, start.note);
     sol.message = with_note(sol.message, fallback);
@@ -97,6 +113,87 @@ fn tolerance_for(
         return loosened(full, LOOSEST_REL_TOL);
     }
     loosened(full, rel)
+}
+
+/// The virtual-target iteration (as in `hl`, with the full step, λ = 1) seeded by the network:
+/// the aim point starts at the two-body arrival of `v_start` (so its Keplerian solution is the
+/// guess itself), each iterate is propagated at the tolerance its expected miss needs, and the
+/// aim moves against the deviation. Ok(Converged) when verified at the leg's tolerance; Err(why)
+/// to hand over to [`broyden`] when the miss stops contracting or the aim becomes infeasible.
+fn virtual_target(
+    sh: &mut Shooter,
+    v_start: Vector3<f64>,
+    first_expected_km: f64,
+) -> Result<Stop, String> {
+    let leg = sh.leg;
+    let full = sh.opts.propagation;
+    let tol_km = sh.opts.tol_km;
+    let scale = leg.rf.norm();
+    let (mut aim, _) =
+        crate::kepler::propagate_kepler(leg.body.mu_km3_s2, &leg.r0, &v_start, leg.tof_s)
+            .map_err(|e| format!("no two-body arrival for the guess ({e})"))?;
+    let mut v = v_start;
+    let mut expected = first_expected_km;
+    let mut last_miss = f64::INFINITY;
+    // d r_end / d aim starts as the identity (the plain virtual-target step) and learns the J2
+    // part by Broyden's update from each (aim, deviation) pair.
+    let mut jac = crate::Matrix3::identity();
+    let mut last: Option<(Vector3<f64>, Vector3<f64>)> = None;
+    for _ in 0..VT_CAP {
+        sh.iteration_propagation = tolerance_for(&full, expected, scale);
+        let at_full = sh.iteration_propagation == full;
+        let mut it = sh
+            .evaluate(v)
+            .map_err(|s| s.describe(f64::INFINITY, tol_km))?;
+        if it.miss_km < 0.3 * expected && !at_full {
+            it = remeasure(sh, &it, scale).map_err(|s| s.describe(f64::INFINITY, tol_km))?;
+        }
+        sh.record(it.miss_km);
+        let at_full = sh.iteration_propagation == full;
+        if it.miss_km < tol_km {
+            if at_full {
+                return Ok(Stop::Converged);
+            }
+            expected = 0.0;
+            continue;
+        }
+        if sh.iterations >= cap {
+            return Ok(Stop::CapReached { cap });
+        }
+        let ratio = it.miss_km / last_miss;
+        if ratio > VT_MAX_RATIO {
+            return Err(format!(
+                "the virtual-target iteration contracted only by {ratio:.2}"
+            ));
+        }
+        if let Some((prev_aim, prev_dev)) = last {
+            let da = aim - prev_aim;
+            let n2 = da.norm_squared();
+            if n2 > 0.0 {
+                jac += (it.deviation - prev_dev - jac * da) * da.transpose() / n2;
+            }
+        }
+        last = Some((aim, it.deviation));
+        let step = jac
+            .lu()
+            .solve(&(-it.deviation))
+            .filter(|s| s.iter().all(|c| c.is_finite()))
+            .unwrap_or(-it.deviation);
+        aim += step;
+        v = sh
+            .lambert(&aim)
+            .map_err(|e| format!("the moved aim point has no Keplerian solution ({e})"))?
+            .v0;
+        let ratio = if last_miss.is_finite() {
+            ratio.max(1e-3)
+        } else {
+            0.05
+        };
+        expected = (ratio * it.miss_km).max(0.1 * tol_km);
+        last_miss = it.miss_km;
+        sh.iterations += 1;
+    }
+    Err(format!("{VT_CAP} virtual-target iterations"))
 }
 
 /// Broyden iteration from `v_start`; returns why it stopped and, if it fell back to
