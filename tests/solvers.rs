@@ -124,7 +124,8 @@ fn check_counters(s: &Solution) {
             assert_eq!(s.kepler_solves, 1);
         }
         Method::Fast => {
-            assert_eq!(s.kepler_solves, 1);
+            // One Keplerian start, then at most one solve per virtual-target iteration.
+            assert!(s.kepler_solves >= 1 && s.kepler_solves <= 1 + s.iterations);
             assert!(s.stm_propagations <= 1);
         }
     }

@@ -124,6 +124,7 @@ fn virtual_target(
     sh: &mut Shooter,
     v_start: Vector3<f64>,
     first_expected_km: f64,
+    cap: usize,
 ) -> Result<Stop, String> {
     let leg = sh.leg;
     let full = sh.opts.propagation;
