@@ -16,7 +16,7 @@
 //! order as soon as every earlier line is done. A progress bar is drawn on stderr only when
 //! stderr is a terminal.
 
-use super::output::{json_vec, print_text};
+use super::output::print_text;
 use super::parse;
 use crate::Vector3;
 use crate::body::Body;
@@ -178,20 +178,16 @@ fn process(
             for leg in &case.legs {
                 let model = lib.get(&leg.body.name).map(|e| &e.guess);
                 match solve_with_model(leg, method, opts, model) {
-                    Ok(s) => sols.push(json!({
-                        "branch": s.branch.to_string(),
-                        "converged": s.converged,
-                        "v0": json_vec(&s.v0),
-                        "vf": json_vec(&s.vf),
-                        "miss_km": s.miss_km,
-                        "iterations": s.iterations,
-                        "propagations": s.propagations,
-                        "stm_propagations": s.stm_propagations,
-                        "seconds": s.seconds,
-                        "kepler_v0": json_vec(&s.kepler_v0),
-                        "guess_v0": json_vec(&s.guess_v0),
-                        "message": s.message,
-                    })),
+                    Ok(s) => {
+                        // The solve contract without what the line already says (method) or
+                        // what would bloat a results file (the residual history).
+                        let mut j = super::solve::solution_json(&s);
+                        if let Some(o) = j.as_object_mut() {
+                            o.remove("method");
+                            o.remove("residual_history");
+                        }
+                        sols.push(j);
+                    }
                     Err(e) => {
                         failed = Some(format!("branch {}: {e}", leg.branch));
                         break;
