@@ -13,7 +13,7 @@
 //!    from the network's ~10–1000 km two or three iterations reach a metre.
 //! 3. Inexact propagation: an iterate whose miss will be hundreds of km does not need a 1e-12
 //!    propagation. Each one's relative tolerance is chosen so that its expected error (about
-//!    [`ERROR_GAIN`] x rel_tol x |rf|) is a tenth of the miss expected there (DOP853's cost falls
+//!    [`ERROR_GAIN`] x rel_tol x |rf| x (N + 1) / 11) is a tenth of the miss expected there (DOP853's cost falls
 //!    as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the expectation is re-measured
 //!    tighter, and only the last iterate is propagated at the leg's tolerance — that
 //!    propagation is also the verification.
@@ -80,7 +80,7 @@ pub fn solve(
             let (from, expected) = sh
                 .best()
                 .map_or((start.v0, first_expected), |b| (b.v0, b.miss_km));
-            let (stop, note) = broyden(&mut sh, from, expected, cap);
+            let (stop, note) = broyden(&mut sh, from, expected, cap, kep.v0);
             let note = with_note(Some(format!("{why}: continued with Broyden")), note);
             (stop, note)
         }
@@ -100,6 +100,13 @@ fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
         abs_tol: full.abs_tol * rel / full.rel_tol,
         ..*full
     }
+}
+
+/// The length that [`ERROR_GAIN`] x rel_tol multiplies to give a propagation's position error:
+/// |rf| scaled by the arc's length in revolutions (the error grows about linearly with it;
+/// [`ERROR_GAIN`] is for up to 11 revolutions, the longest N = 10 leg).
+fn error_scale_km(leg: &Leg) -> f64 {
+    leg.rf.norm() * (leg.revs as f64 + 1.0) / 11.0
 }
 
 /// Relative tolerance whose expected error is a tenth of `expected_miss_km`.
@@ -129,7 +136,7 @@ fn virtual_target(
     let leg = sh.leg;
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
-    let scale = leg.rf.norm();
+    let scale = error_scale_km(leg);
     let (mut aim, _) =
         crate::kepler::propagate_kepler(leg.body.mu_km3_s2, &leg.r0, &v_start, leg.tof_s)
             .map_err(|e| format!("no two-body arrival for the guess ({e})"))?;
@@ -204,21 +211,24 @@ fn broyden(
     v_start: Vector3<f64>,
     first_expected_km: f64,
     cap: usize,
+    kepler_v0: Vector3<f64>,
 ) -> (Stop, Option<String>) {
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
-    let scale = sh.leg.rf.norm();
+    let scale = error_scale_km(sh.leg);
     // The first iterate carries the velocity partials: an exact J2 Jacobian for ~2 PE at full
     // tolerance, much less at the loose tolerance a first iterate needs.
     sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
     let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
         Ok(x) => x,
-        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed"),
+        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", kepler_v0),
     };
     if first.miss_km < 0.3 * first_expected_km {
         match remeasure(sh, &first, scale) {
             Ok(it) => first = it,
-            Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed"),
+            Err(_) => {
+                return fall_back(sh, v_start, cap, "the first propagation failed", kepler_v0);
+            }
         }
     }
     sh.record(first.miss_km);
@@ -236,7 +246,7 @@ fn broyden(
             return (Stop::CapReached { cap }, None);
         }
         if sh.iterations >= BROYDEN_CAP.min(cap) {
-            return fall_back(sh, cur.v0, cap, "Broyden iteration cap");
+            return fall_back(sh, cur.v0, cap, "Broyden iteration cap", kepler_v0);
         }
         let mut v = if cur.miss_km < tol_km {
             // Met the tolerance at a loose propagation: verify at the leg's tolerance.
@@ -253,7 +263,7 @@ fn broyden(
                     stalls += 1;
                     if stalls > MAX_STALLS {
                         let best = sh.best().map_or(cur.v0, |b| b.v0);
-                        return fall_back(sh, best, cap, "slow Broyden progress");
+                        return fall_back(sh, best, cap, "slow Broyden progress", kepler_v0);
                     }
                 }
             }
@@ -267,10 +277,10 @@ fn broyden(
                 cur.v0 + last_step
             } else {
                 let Some(step) = jac.lu().solve(&(-cur.deviation)) else {
-                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian");
+                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian", kepler_v0);
                 };
                 if !step.iter().all(|c| c.is_finite()) {
-                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step");
+                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step", kepler_v0);
                 }
                 let ratio = prev
                     .as_ref()
@@ -314,22 +324,26 @@ fn remeasure(sh: &mut Shooter, it: &Iterate, scale: f64) -> Result<Iterate, Stop
 }
 
 /// Forward-difference Newton at the leg's tolerance from `from` (the `dnn` correction).
+/// If that fails too, it restarts once from the Keplerian solution (which is then `sn`), so
+/// `fast` converges wherever `sn` does.
 fn fall_back(
     sh: &mut Shooter,
     from: Vector3<f64>,
     cap: usize,
     why: &str,
+    kepler_v0: Vector3<f64>,
 ) -> (Stop, Option<String>) {
     sh.iteration_propagation = sh.opts.propagation;
     let after = sh.iterations;
-    let stop = sh.newton(
-        from,
-        Jacobian::ForwardDifference {
-            dv_km_s: FD_STEP_KM_S,
-        },
-        cap,
-    );
-    let note =
+    let fd = Jacobian::ForwardDifference {
+        dv_km_s: FD_STEP_KM_S,
+    };
+    let mut stop = sh.newton(from, fd, cap);
+    let mut note =
         format!("{why}: fell back to finite-difference Newton after {after} Broyden iterations");
+    if stop != Stop::Converged && from != kepler_v0 && sh.iterations < cap {
+        stop = sh.newton(kepler_v0, fd, cap);
+        note += " and restarted it from the Keplerian solution";
+    }
     (stop, Some(note))
 }
