@@ -1,5 +1,7 @@
 //! Single-inference cost of the guess network (10-50x4-3 tanh): the hand-written f64 pass,
-//! the full model prediction (with standardisation), and candle on one row for comparison.
+//! the full model prediction (with standardisation), candle on one row for comparison, and the
+//! whole guess a solver asks for (features of the shipped Jupiter `dv2-lin` model, including
+//! its two-body linearised correction, network, decoding).
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use j2lambert::learn::{
@@ -79,5 +81,23 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+fn guess(c: &mut Criterion) {
+    use j2lambert::learn::features::GuessContext;
+    use j2lambert::learn::library::ModelLibrary;
+    let lib = ModelLibrary::builtin();
+    let Some(entry) = lib.get("jupiter") else {
+        return;
+    };
+    let ctx = GuessContext {
+        r0: j2lambert::Vector3::new(6.0e5, -2.5e5, 4.0e4),
+        v_d: j2lambert::Vector3::new(4.0, 11.0, 1.5),
+        drf: j2lambert::Vector3::new(800.0, -1500.0, 120.0),
+        tof_s: 2.0e6,
+    };
+    c.bench_function("igg_guess_jupiter_dv2_lin", |b| {
+        b.iter(|| entry.guess.correction(black_box(&ctx)))
+    });
+}
+
+criterion_group!(benches, bench, guess);
 criterion_main!(benches);
