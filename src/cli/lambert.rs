@@ -1,54 +1,32 @@
 //! `j2lambert lambert`: every Keplerian (two-body) Lambert solution up to N revolutions.
 
 use super::output::{fmt_vec, json_vec, print_json, print_text};
-use super::parse;
-use crate::Vector3;
-use crate::body::Body;
-use crate::kepler::{Direction, solve_lambert};
+use crate::kepler::solve_lambert;
 
 /// Arguments of `j2lambert lambert`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name); only its mu is used.
-    #[arg(long, value_parser = parse::body)]
-    pub body: Body,
-    /// Departure position x,y,z (km).
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub r0: Vector3<f64>,
-    /// Arrival position x,y,z (km).
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub rf: Vector3<f64>,
-    /// Time of flight (s).
-    #[arg(long, value_parser = parse::finite, allow_hyphen_values = true)]
-    pub tof: f64,
+    #[command(flatten)]
+    pub transfer: super::transfer::TransferArgs,
     /// Largest revolution count to solve for.
     #[arg(long, default_value_t = 0)]
     pub max_revs: u32,
-    /// Retrograde transfer (h_z < 0) instead of prograde.
-    #[arg(long)]
-    pub retrograde: bool,
-    /// Orbit-normal hint x,y,z for degenerate planes (transfer angle 0, 180 or 360 deg).
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub normal: Option<Vector3<f64>>,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let direction = if args.retrograde {
-        Direction::Retrograde
-    } else {
-        Direction::Prograde
-    };
+    let t = &args.transfer;
+    let direction = t.direction();
     let set = solve_lambert(
-        args.body.mu_km3_s2,
-        &args.r0,
-        &args.rf,
-        args.tof,
+        t.body.mu_km3_s2,
+        &t.r0,
+        &t.rf,
+        t.tof,
         args.max_revs,
         direction,
-        args.normal.as_ref(),
+        t.normal.as_ref(),
     )?;
     if args.json {
         let sols: Vec<_> = set
@@ -86,7 +64,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     for i in &set.infeasible {
         s += &format!(
             "{:>4} no solution: tof {} s is shorter than this revolution count's minimum {:.3} s\n",
-            i.revs, args.tof, i.min_tof_s
+            i.revs, t.tof, i.min_tof_s
         );
     }
     print_text(&s)

@@ -12,6 +12,7 @@ pub mod propagate;
 pub mod samples;
 pub mod solve;
 pub mod train;
+pub mod transfer;
 pub mod validate;
 
 use clap::{Parser, Subcommand};

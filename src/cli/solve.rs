@@ -3,26 +3,14 @@
 
 use super::output::{fmt_vec, json_vec, print_json, print_text};
 use super::parse;
-use crate::Vector3;
-use crate::body::Body;
-use crate::kepler::{Branch, Direction};
+use crate::kepler::Branch;
 use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve_with_model};
 
 /// Arguments of `j2lambert solve`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name).
-    #[arg(long, value_parser = parse::body)]
-    pub body: Body,
-    /// Departure position x,y,z (km).
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub r0: Vector3<f64>,
-    /// Arrival position x,y,z (km).
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub rf: Vector3<f64>,
-    /// Time of flight (s).
-    #[arg(long, value_parser = parse::finite, allow_hyphen_values = true)]
-    pub tof: f64,
+    #[command(flatten)]
+    pub transfer: super::transfer::TransferArgs,
     /// Complete revolutions N.
     #[arg(long)]
     pub revs: u32,
@@ -30,12 +18,6 @@ pub struct Args {
     /// (N = 0, the default there).
     #[arg(long, value_parser = parse::branches)]
     pub branch: Option<parse::BranchChoice>,
-    /// Retrograde transfer (h_z < 0) instead of prograde.
-    #[arg(long)]
-    pub retrograde: bool,
-    /// Departure-orbit normal x,y,z, needed when r0 and rf are (anti-)parallel.
-    #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
-    pub normal: Option<Vector3<f64>>,
     /// Method: fast (the default), dnn, sn, hl, or all.
     #[arg(long, default_value = "fast", value_parser = parse::methods)]
     pub method: parse::Methods,
@@ -76,11 +58,8 @@ pub fn solution_json(s: &Solution) -> serde_json::Value {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let direction = if args.retrograde {
-        Direction::Retrograde
-    } else {
-        Direction::Prograde
-    };
+    let t = &args.transfer;
+    let direction = t.direction();
     let branches: Vec<Branch> = match args.branch {
         None | Some(parse::BranchChoice::Both) => branches_for(args.revs).to_vec(),
         Some(parse::BranchChoice::One(b)) => vec![b],
@@ -95,18 +74,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     } else {
         Default::default()
     };
-    let model = lib.get(&args.body.name).map(|e| &e.guess);
+    let model = lib.get(&t.body.name).map(|e| &e.guess);
     let mut solutions = Vec::new();
     for &branch in &branches {
         let leg = Leg {
-            body: args.body.clone(),
-            r0: args.r0,
-            rf: args.rf,
-            tof_s: args.tof,
+            body: t.body.clone(),
+            r0: t.r0,
+            rf: t.rf,
+            tof_s: t.tof,
             revs: args.revs,
             branch,
             direction,
-            normal: args.normal,
+            normal: t.normal,
         };
         for &method in &args.method.0 {
             solutions.push(solve_with_model(&leg, method, &opts, model)?);
@@ -118,7 +97,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     let mut s = format!(
         "body {}  N {}  tof {} s  {}  tolerance {} km\n",
-        args.body.name, args.revs, args.tof, direction, opts.tol_km
+        t.body.name, args.revs, t.tof, direction, opts.tol_km
     );
     s += &format!(
         "{:<6} {:<6} {:<9} {:<45} {:>12} {:>10} {:>12} {:>10}\n",
