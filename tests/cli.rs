@@ -531,3 +531,112 @@ fn batch_fails_only_on_unusable_arguments() {
     );
     std::fs::remove_file(&path).ok();
 }
+
+#[test]
+fn samples_train_models_validate_round_trip_through_the_cli() {
+    let dir = std::env::temp_dir().join(format!("j2l-cli-train-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let home = dir.join("home");
+    let run = |args: &[&str]| {
+        Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+            .args(args)
+            .env("J2LAMBERT_HOME", &home)
+            .output()
+            .expect("binary runs")
+    };
+    let samples = dir.join("s.bin");
+    let out = run(&[
+        "samples",
+        "--body",
+        "earth",
+        "--count",
+        "300",
+        "--seed",
+        "4",
+        "--out",
+        samples.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let models = dir.join("models");
+    let out = run(&[
+        "train",
+        "--body",
+        "earth",
+        "--samples",
+        samples.to_str().unwrap(),
+        "--epochs",
+        "3",
+        "--layers",
+        "1",
+        "--width",
+        "8",
+        "--threads",
+        "1",
+        "--out",
+        models.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(models.join("earth.safetensors").exists() && models.join("earth.json").exists());
+    // A sample file of another body is refused, naming both.
+    let out = run(&[
+        "train",
+        "--body",
+        "mars",
+        "--samples",
+        samples.to_str().unwrap(),
+        "--epochs",
+        "1",
+        "--out",
+        models.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("earth") && err.contains("mars"),
+        "{err}"
+    );
+
+    let j = json(&run(&[
+        "models",
+        "--json",
+        "--models",
+        models.to_str().unwrap(),
+    ]));
+    let earth = j["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|m| m["name"] == "earth")
+        .expect("earth listed")
+        .clone();
+    assert!(
+        earth["source"]
+            .as_str()
+            .unwrap()
+            .contains("earth.safetensors")
+    );
+    assert_eq!(earth["architecture"]["width"], 8);
+
+    let j = json(&run(&[
+        "validate",
+        "--body",
+        "earth",
+        "--count",
+        "30",
+        "--models",
+        models.to_str().unwrap(),
+        "--json",
+    ]));
+    let rows = j["rows"].as_array().unwrap();
+    assert!(rows[0]["revs"].is_null() && rows[0]["count"].as_u64().unwrap() > 0);
+    assert!(rows[0]["kepler"]["miss_km"]["median"].as_f64().unwrap() > 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
