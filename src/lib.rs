@@ -3,9 +3,12 @@
 //! neural network", JGCD 2022.
 //!
 //! Layers, bottom to top (a module imports only from those above it in this list):
-//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> `cli`
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`] -> `cli`
 //! ([`paths`] beside them).
 
+/// The solver benchmark (`j2lambert bench`): random legs with known solutions, per-method and
+/// per-N statistics.
+pub mod bench;
 /// Central bodies (mu, R, J2) and the built-in table.
 pub mod body;
 /// Command-line front end (clap): one file per subcommand.

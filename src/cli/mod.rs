@@ -2,6 +2,7 @@
 //! and a JSON contract with `--json`.
 
 pub mod batch;
+pub mod bench;
 pub mod bodies;
 pub mod lambert;
 pub mod models;
@@ -44,6 +45,8 @@ pub enum Command {
     Models(models::Args),
     /// Guess quality of a body's model on fresh samples (Keplerian vs network guess).
     Validate(validate::Args),
+    /// Benchmark the solvers on random legs with known solutions (per method and N).
+    Bench(bench::Args),
 }
 
 /// Runs a parsed command line.
@@ -58,6 +61,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Train(a)) => train::run(&a),
         Some(Command::Models(a)) => models::run(&a),
         Some(Command::Validate(a)) => validate::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

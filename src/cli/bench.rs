@@ -1,0 +1,354 @@
+//! `j2lambert bench`: every method on random legs with known solutions (Yang et al. 2022,
+//! Sec. V.B), one table row per revolution count and method, the paper's numbers beside them,
+//! and the same rows as JSON (`--json FILE`) or CSV (`--csv FILE`).
+
+use super::models::ModelArgs;
+use super::output::print_text;
+use super::parse;
+use crate::bench::{self, Config, DEFAULT_SEED, PAPER, Row};
+use crate::body::Body;
+use crate::learn::ranges::SampleRanges;
+use crate::solve::{Method, SolveOptions};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `j2lambert bench`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Central body (built-in name).
+    #[arg(long, default_value = "jupiter", value_parser = parse::body)]
+    pub body: Body,
+    /// Cases per revolution count.
+    #[arg(long, default_value_t = 1000)]
+    pub cases_per_rev: usize,
+    /// Revolution counts: 0..=10, 0..10, 3 or 0,2,5.
+    #[arg(long, default_value = "0..=10", value_parser = revs)]
+    pub revs: Revs,
+    /// Methods, comma-separated (fast, dnn, sn, hl) or all.
+    #[arg(long, default_value = "fast,dnn,sn,hl", value_parser = method_list)]
+    pub methods: parse::Methods,
+    /// Seed of the cases (default differs from the training seeds).
+    #[arg(long, default_value_t = DEFAULT_SEED)]
+    pub seed: u64,
+    /// Threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Also write the rows, the machine and the paper's numbers as JSON to this file.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Also write the rows as CSV (with a header) to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub models: ModelArgs,
+}
+
+/// A parsed `--revs` list.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Revs(pub Vec<u32>);
+
+fn revs(s: &str) -> Result<Revs, String> {
+    bench::parse_revs(s).map(Revs)
+}
+
+/// Parses comma-separated method names, or `all`.
+fn method_list(s: &str) -> Result<parse::Methods, String> {
+    if s.trim().eq_ignore_ascii_case("all") {
+        return Ok(parse::Methods(Method::ALL.to_vec()));
+    }
+    let mut list: Vec<Method> = Vec::new();
+    for part in s.split(',') {
+        let m: Method = part.parse()?;
+        if list.contains(&m) {
+            return Err(format!("method '{m}' is listed twice"));
+        }
+        list.push(m);
+    }
+    Ok(parse::Methods(list))
+}
+
+/// Cores and CPU model of this machine.
+pub fn machine_json() -> serde_json::Value {
+    serde_json::json!({
+        "cores": cores(),
+        "cpu": cpu_model(),
+        "date": utc_now(),
+    })
+}
+
+fn cores() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// The first "model name" line of /proc/cpuinfo, if readable.
+fn cpu_model() -> Option<String> {
+    let text = std::fs::read_to_string("/proc/cpuinfo").ok()?;
+    text.lines()
+        .find(|l| l.starts_with("model name"))
+        .and_then(|l| l.split_once(':'))
+        .map(|(_, v)| v.trim().to_string())
+}
+
+/// The current UTC time as `YYYY-MM-DDTHH:MM:SSZ` (civil-from-days, Hinnant's algorithm).
+fn utc_now() -> Option<String> {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .ok()?
+        .as_secs() as i64;
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + (m <= 2) as i64;
+    Some(format!(
+        "{y:04}-{m:02}-{d:02}T{:02}:{:02}:{:02}Z",
+        rem / 3600,
+        rem % 3600 / 60,
+        rem % 60
+    ))
+}
+
+/// The `bench --json` document: machine, paper and rows.
+pub fn report_json(rows: &[Row]) -> serde_json::Value {
+    serde_json::json!({
+        "machine": machine_json(),
+        "paper": PAPER,
+        "rows": rows,
+    })
+}
+
+/// The CSV columns, in order (the JSON row keys).
+pub const CSV_COLUMNS: &[&str] = &[
+    "method",
+    "revs",
+    "cases",
+    "convergence_ratio",
+    "mean_iterations",
+    "mean_propagations",
+    "mean_seconds",
+    "median_seconds",
+    "p95_seconds",
+    "seconds_per_iteration",
+    "median_propagation_equivalents",
+    "mean_propagation_equivalents",
+    "time_over_sn",
+    "time_over_hl",
+];
+
+/// The rows as CSV with a header; missing or non-finite numbers are empty fields.
+pub fn report_csv(rows: &[Row]) -> String {
+    let mut s = CSV_COLUMNS.join(",") + "\n";
+    for r in rows {
+        let v = serde_json::to_value(r).expect("a row serialises");
+        let fields: Vec<String> = CSV_COLUMNS
+            .iter()
+            .map(|k| match &v[*k] {
+                serde_json::Value::String(x) => x.clone(),
+                serde_json::Value::Null => String::new(),
+                x => x.to_string(),
+            })
+            .collect();
+        s += &fields.join(",");
+        s.push('\n');
+    }
+    s
+}
+
+/// Checks before the run that `path` can be written: its folder exists and it is not a folder.
+fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: cannot write the file: folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    if path.is_dir() {
+        anyhow::bail!(
+            "{flag} {}: cannot write the file: it is a folder",
+            path.display()
+        );
+    }
+    Ok(())
+}
+
+/// Writes `text` to `path` atomically: a temporary file beside it, then a rename.
+fn write_atomic(flag: &str, path: &Path, text: &str) -> anyhow::Result<()> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
+    let result = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        anyhow::bail!("{flag} {}: cannot write the file: {e}", path.display());
+    }
+    Ok(())
+}
+
+fn fmt_num(x: f64, width: usize, prec: usize) -> String {
+    if x.is_finite() {
+        format!("{x:>width$.prec$}")
+    } else {
+        format!("{:>width$}", "-")
+    }
+}
+
+fn fmt_sci(x: f64, width: usize) -> String {
+    if x.is_finite() {
+        format!("{x:>width$.3e}")
+    } else {
+        format!("{:>width$}", "-")
+    }
+}
+
+/// The aligned table of rows.
+pub fn table(rows: &[Row]) -> String {
+    let mut s = format!(
+        "{:>3} {:<6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8}\n",
+        "N",
+        "method",
+        "cases",
+        "conv",
+        "iter",
+        "props",
+        "mean s",
+        "median s",
+        "p95 s",
+        "s/iter",
+        "PE med",
+        "PE mean",
+        "/sn",
+        "/hl"
+    );
+    for r in rows {
+        s += &format!(
+            "{:>3} {:<6} {:>6} {} {} {} {} {} {} {} {} {} {} {}\n",
+            r.revs,
+            r.method.to_string(),
+            r.cases,
+            fmt_num(r.convergence_ratio, 6, 3),
+            fmt_num(r.mean_iterations, 8, 1),
+            fmt_num(r.mean_propagations, 8, 1),
+            fmt_sci(r.mean_seconds, 10),
+            fmt_sci(r.median_seconds, 10),
+            fmt_sci(r.p95_seconds, 10),
+            fmt_sci(r.seconds_per_iteration, 10),
+            fmt_num(r.median_propagation_equivalents, 8, 1),
+            fmt_num(r.mean_propagation_equivalents, 8, 1),
+            fmt_num(r.time_over_sn.unwrap_or(f64::NAN), 8, 3),
+            fmt_num(r.time_over_hl.unwrap_or(f64::NAN), 8, 3),
+        );
+    }
+    s
+}
+
+/// The paper's numbers, as a paragraph set apart from ours.
+pub fn paper_text() -> String {
+    let p = &PAPER;
+    format!(
+        "The paper's numbers (not measured here) — {}, Jupiter: 0 revolutions SN {} s, DNN {} s, \
+         HL {} s per solve; per iteration SN {} s, DNN {} s, HL {} s; DNN under {} s at 10 \
+         revolutions, growing about {} s per revolution; {}; stress cases {} s (180 deg) and \
+         {} s (360 deg) at 0 revolutions.\n",
+        p.source,
+        p.sn_seconds_0rev,
+        p.dnn_seconds_0rev,
+        p.hl_seconds_0rev,
+        p.sn_seconds_per_iteration,
+        p.dnn_seconds_per_iteration,
+        p.hl_seconds_per_iteration,
+        p.dnn_seconds_10rev_below,
+        p.dnn_seconds_growth_per_rev,
+        p.convergence,
+        p.stress_180deg_seconds,
+        p.stress_360deg_seconds
+    )
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if args.cases_per_rev == 0 {
+        anyhow::bail!("--cases-per-rev must be at least 1, got 0");
+    }
+    if let Some(p) = &args.json {
+        check_writable("--json", p)?;
+    }
+    if let Some(p) = &args.csv {
+        check_writable("--csv", p)?;
+    }
+    let pool = super::thread_pool(args.threads)?;
+    let lib = args.models.library();
+    let entry = lib
+        .get(&args.body.name)
+        .filter(|e| e.guess.matches_body(&args.body));
+    let model = entry.map(|e| &e.guess);
+    let ranges = model
+        .map(|m| m.ranges.clone())
+        .unwrap_or_else(|| SampleRanges::default_for(&args.body.name));
+    let config = Config {
+        body: args.body.clone(),
+        ranges,
+        revs: args.revs.0.clone(),
+        cases_per_rev: args.cases_per_rev,
+        methods: args.methods.0.clone(),
+        seed: args.seed,
+        solve: SolveOptions::default(),
+    };
+    let total = (config.revs.len() * config.cases_per_rev) as u64;
+    let pb = super::progress::bar(total, "bench");
+    let start = Instant::now();
+    let rows = pool.install(|| bench::run(&config, model, &|| pb.inc(1)));
+    pb.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+
+    let mut s = format!(
+        "body {}  {} cases per N  seed {}  tolerance {} km  threads {}  wall {:.2} s\n",
+        args.body.name,
+        config.cases_per_rev,
+        config.seed,
+        config.solve.tol_km,
+        pool.current_num_threads(),
+        wall
+    );
+    s += &match entry {
+        Some(e) => format!(
+            "model {} ({}); orbits in its sample ranges\n",
+            e.name, e.source
+        ),
+        None => format!(
+            "no model for {}: fast and dnn start from the Keplerian guess; orbits in the \
+             default ranges\n",
+            args.body.name
+        ),
+    };
+    s += &format!(
+        "machine: {} cores, {}\n",
+        cores(),
+        cpu_model().unwrap_or_else(|| "CPU model unknown".to_string())
+    );
+    s += "conv: converged (verified) / cases; PE: solve time over one plain J2 propagation of \
+          the leg; /sn, /hl: mean time over that method's at the same N\n\n";
+    s += &table(&rows);
+    s += "\n";
+    s += &paper_text();
+    print_text(&s)?;
+    if let Some(p) = &args.json {
+        write_atomic("--json", p, &format!("{}\n", report_json(&rows)))?;
+    }
+    if let Some(p) = &args.csv {
+        write_atomic("--csv", p, &report_csv(&rows))?;
+    }
+    Ok(())
+}

@@ -1,0 +1,275 @@
+//! `j2lambert bench`: the --revs forms, the cases (deterministic, tof in (N T, (N + 1) T),
+//! v0 reaching rf), the statistics of a small run, and the command's JSON and CSV files.
+
+use j2lambert::Body;
+use j2lambert::bench::{self, Config, draw_cases, parse_revs};
+use j2lambert::cli::thread_pool;
+use j2lambert::dynamics::{PropagationOptions, State, propagate};
+use j2lambert::learn::ranges::SampleRanges;
+use j2lambert::solve::{Method, SolveOptions};
+use std::process::Command;
+
+fn jupiter() -> Body {
+    Body::builtin("jupiter").unwrap()
+}
+
+#[test]
+fn revs_accepts_ranges_single_counts_and_lists() {
+    assert_eq!(
+        parse_revs("0..=10").unwrap(),
+        (0..=10).collect::<Vec<u32>>()
+    );
+    assert_eq!(parse_revs("0..10").unwrap(), (0..10).collect::<Vec<u32>>());
+    assert_eq!(parse_revs("2..=2").unwrap(), vec![2]);
+    assert_eq!(parse_revs("3").unwrap(), vec![3]);
+    assert_eq!(parse_revs("0,2,5").unwrap(), vec![0, 2, 5]);
+    assert_eq!(parse_revs(" 0, 2 ,5 ").unwrap(), vec![0, 2, 5]);
+    assert!(parse_revs("a").unwrap_err().contains("'a'"));
+    assert!(parse_revs("5..2").unwrap_err().contains("empty"));
+    assert!(parse_revs("3..3").unwrap_err().contains("empty"));
+    assert!(parse_revs("0,,2").is_err());
+    assert!(parse_revs("-1").is_err());
+    assert!(parse_revs("1,1").unwrap_err().contains("twice"));
+    assert!(parse_revs("").is_err());
+}
+
+#[test]
+fn cases_are_deterministic_and_known_solutions() {
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    let revs = [0, 1, 4];
+    let one = thread_pool(Some(1))
+        .unwrap()
+        .install(|| draw_cases(&body, &ranges, &revs, 3, 77));
+    let two = thread_pool(Some(2))
+        .unwrap()
+        .install(|| draw_cases(&body, &ranges, &revs, 3, 77));
+    assert_eq!(one.len(), 9);
+    assert_eq!(one, two);
+    // A case does not depend on which other revolution counts are drawn.
+    let only4 = draw_cases(&body, &ranges, &[4], 3, 77);
+    assert_eq!(&one[6..], &only4[..]);
+    // Another seed gives other cases.
+    let other = draw_cases(&body, &ranges, &revs, 3, 78);
+    assert_ne!(one[0].leg.r0, other[0].leg.r0);
+    for (i, c) in one.iter().enumerate() {
+        let n = revs[i / 3];
+        assert_eq!(c.leg.revs, n);
+        let periods = c.leg.tof_s / c.period_s;
+        assert!(
+            periods > n as f64 && periods < n as f64 + 1.0,
+            "tof/T = {periods} for N = {n}"
+        );
+        let end = propagate(
+            &body,
+            &State::new(c.leg.r0, c.v0_true),
+            c.leg.tof_s,
+            &PropagationOptions::default(),
+        )
+        .unwrap();
+        let miss = (end.state.r - c.leg.rf).norm();
+        assert!(miss < 1e-6, "miss {miss} km");
+        assert!(c.leg.validate().is_ok());
+        let hz = c.leg.r0.cross(&c.v0_true).z;
+        assert_eq!(
+            c.leg.direction,
+            j2lambert::learn::samples::direction_of(&State::new(c.leg.r0, c.v0_true)),
+            "h_z = {hz}"
+        );
+        let rp = c.leg.r0.norm() / body.radius_km;
+        assert!(rp >= ranges.rp_min_r * (1.0 - 1e-9) && rp <= ranges.ra_max_r * (1.0 + 1e-9));
+    }
+}
+
+#[test]
+fn a_small_run_gives_a_row_per_method_and_n() {
+    let config = Config {
+        body: jupiter(),
+        ranges: SampleRanges::default_for("jupiter"),
+        revs: vec![0, 2],
+        cases_per_rev: 3,
+        methods: vec![Method::Sn, Method::Hl],
+        seed: 5,
+        solve: SolveOptions::default(),
+    };
+    let ticks = std::sync::atomic::AtomicUsize::new(0);
+    let rows = bench::run(&config, None, &|| {
+        ticks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    });
+    assert_eq!(ticks.into_inner(), 6);
+    assert_eq!(rows.len(), 4);
+    let keys: Vec<(u32, Method)> = rows.iter().map(|r| (r.revs, r.method)).collect();
+    assert_eq!(
+        keys,
+        vec![
+            (0, Method::Sn),
+            (0, Method::Hl),
+            (2, Method::Sn),
+            (2, Method::Hl)
+        ]
+    );
+    for r in &rows {
+        assert_eq!(r.cases, 3);
+        assert!((0.0..=1.0).contains(&r.convergence_ratio));
+        assert!(r.median_propagation_equivalents > 0.0);
+        assert!(r.mean_propagation_equivalents > 0.0);
+        assert!(r.mean_seconds > 0.0 && r.median_seconds > 0.0);
+        assert!(r.p95_seconds >= r.median_seconds);
+        assert!(r.mean_propagations >= 1.0);
+        let over_sn = r.time_over_sn.unwrap();
+        let over_hl = r.time_over_hl.unwrap();
+        match r.method {
+            Method::Sn => assert_eq!(over_sn, 1.0),
+            Method::Hl => assert_eq!(over_hl, 1.0),
+            _ => unreachable!(),
+        }
+        assert!(over_sn > 0.0 && over_hl > 0.0);
+    }
+    // Without sn there is no sn ratio.
+    let rows = bench::run(
+        &Config {
+            methods: vec![Method::Hl],
+            revs: vec![0],
+            cases_per_rev: 1,
+            ..config
+        },
+        None,
+        &|| {},
+    );
+    assert_eq!(rows[0].time_over_sn, None);
+    assert_eq!(rows[0].time_over_hl, Some(1.0));
+}
+
+#[test]
+fn percentiles_and_medians() {
+    let x = [5.0, 1.0, 3.0, 2.0, 4.0];
+    assert_eq!(bench::median(&x), 3.0);
+    assert_eq!(bench::median(&[1.0, 2.0]), 1.5);
+    assert_eq!(bench::percentile(&x, 95.0), 5.0);
+    assert_eq!(bench::percentile(&x, 20.0), 1.0);
+    assert!(bench::median(&[]).is_nan());
+}
+
+fn j2l(args: &[&str], home: &std::path::Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+        .args(args)
+        .env("J2LAMBERT_HOME", home)
+        .output()
+        .expect("binary runs")
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("j2lambert-bench-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn cli_writes_json_and_csv() {
+    let dir = temp_dir("cli");
+    let home = dir.join("home");
+    std::fs::create_dir_all(&home).unwrap();
+    let (jf, cf) = (dir.join("out.json"), dir.join("out.csv"));
+    let out = j2l(
+        &[
+            "bench",
+            "--cases-per-rev",
+            "2",
+            "--revs",
+            "0,1",
+            "--methods",
+            "sn,hl",
+            "--json",
+            jf.to_str().unwrap(),
+            "--csv",
+            cf.to_str().unwrap(),
+        ],
+        &home,
+    );
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("Yang et al. 2022 (MATLAB, i7 4.2 GHz)"));
+    assert!(text.contains("median s") && text.contains(" hl "));
+
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&jf).unwrap()).unwrap();
+    assert!(j["machine"]["cores"].as_u64().unwrap() >= 1);
+    assert!(j["machine"].get("cpu").is_some());
+    assert_eq!(j["paper"]["sn_seconds_0rev"].as_f64(), Some(0.051));
+    assert_eq!(j["paper"]["hl_seconds_0rev"].as_f64(), Some(0.329));
+    let rows = j["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 4);
+    let keys = [
+        "method",
+        "revs",
+        "cases",
+        "convergence_ratio",
+        "mean_iterations",
+        "mean_propagations",
+        "mean_seconds",
+        "median_seconds",
+        "p95_seconds",
+        "seconds_per_iteration",
+        "median_propagation_equivalents",
+        "mean_propagation_equivalents",
+        "time_over_sn",
+        "time_over_hl",
+    ];
+    for r in rows {
+        for k in keys {
+            assert!(r.get(k).is_some(), "row lacks {k}: {r}");
+        }
+        assert_eq!(r["cases"].as_u64(), Some(2));
+        assert!(["sn", "hl"].contains(&r["method"].as_str().unwrap()));
+    }
+    assert_eq!(rows[0]["method"], "sn");
+    assert_eq!(rows[0]["revs"], 0);
+    assert_eq!(rows[0]["time_over_sn"].as_f64(), Some(1.0));
+
+    let csv = std::fs::read_to_string(&cf).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + rows.len());
+    assert_eq!(lines[0].split(',').collect::<Vec<_>>(), keys);
+    assert!(lines[1].starts_with("sn,0,2,"));
+    assert!(lines.iter().all(|l| l.split(',').count() == keys.len()));
+    // No temporary files left beside the outputs.
+    let names: Vec<String> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn cli_errors_name_the_flag_and_value() {
+    let dir = temp_dir("err");
+    let err = |args: &[&str]| {
+        let out = j2l(args, &dir);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let e = err(&["bench", "--methods", "sn,xx"]);
+    assert!(e.contains("--methods") && e.contains("xx"), "{e}");
+    let e = err(&["bench", "--revs", "5..2"]);
+    assert!(e.contains("--revs") && e.contains("5..2"), "{e}");
+    let missing = dir.join("no-such-folder").join("out.json");
+    let e = err(&[
+        "bench",
+        "--cases-per-rev",
+        "1",
+        "--revs",
+        "0",
+        "--json",
+        missing.to_str().unwrap(),
+    ]);
+    assert!(e.contains("--json") && e.contains("no-such-folder"), "{e}");
+    let e = err(&["bench", "--cases-per-rev", "0"]);
+    assert!(e.contains("--cases-per-rev"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
