@@ -124,8 +124,9 @@ fn check_counters(s: &Solution) {
             assert_eq!(s.kepler_solves, 1);
         }
         Method::Fast => {
-            // One Keplerian start, then at most one solve per virtual-target iteration.
-            assert!(s.kepler_solves >= 1 && s.kepler_solves <= 1 + s.iterations);
+            // One Keplerian start and at most one solve per virtual-target iteration (and
+            // hl's own start when it falls back to hl).
+            assert!(s.kepler_solves >= 1 && s.kepler_solves <= 2 + s.iterations);
             assert!(s.stm_propagations <= 1);
         }
     }

@@ -22,7 +22,8 @@
 //!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
 //!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
 //!    falls back to forward-difference Newton at the leg's tolerance (the `dnn` correction).
-//!    Each hand-over is said in the message.
+//!    If even that fails, `hl`'s damped homotopy runs from the Keplerian solution. Each
+//!    hand-over is said in the message.
 //!
 //! Without a model for the leg's body it starts from the Keplerian guess and says so.
 
@@ -88,7 +89,43 @@ pub fn solve(
     let mut sol = sh.finish(Method::Fast, kep.v0, start.v0, stop);
     sol.message = with_note(sol.message, start.note);
     sol.message = with_note(sol.message, fallback);
+    if !sol.converged {
+        return Ok(fall_back_to_hl(leg, opts, sol));
+    }
     Ok(sol)
+}
+
+/// Last resort when every full-step correction failed (measured: 3 of 800 random Jupiter legs
+/// at N = 5–10, all with Keplerian misses of 4e4–2e6 km, where `sn` fails too): the damped
+/// homotopy of `hl`, whose small first steps survive such starts. The result keeps fast's
+/// counts and time added to hl's, and says so; if hl fails as well, fast's own best is kept.
+fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution {
+    let Ok(h) = super::hl::solve(leg, opts) else {
+        return failed;
+    };
+    if !h.converged {
+        return failed;
+    }
+    let mut residual_history = failed.residual_history;
+    residual_history.extend(&h.residual_history);
+    Solution {
+        method: Method::Fast,
+        iterations: failed.iterations + h.iterations,
+        propagations: failed.propagations + h.propagations,
+        stm_propagations: failed.stm_propagations + h.stm_propagations,
+        kepler_solves: failed.kepler_solves + h.kepler_solves,
+        seconds: failed.seconds + h.seconds,
+        residual_history,
+        guess_v0: failed.guess_v0,
+        message: with_note(
+            h.message.clone(),
+            Some(format!(
+                "fast's corrections stopped at {} km: fell back to hl from the Keplerian solution",
+                failed.miss_km
+            )),
+        ),
+        ..h
+    }
 }
 
 /// The leg's propagation options with the relative (and, in proportion, absolute) tolerance
