@@ -273,3 +273,36 @@ fn cli_errors_name_the_flag_and_value() {
     assert!(e.contains("--cases-per-rev"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn monte_carlo_totals_are_prefix_sums_with_the_fixed_cost_added() {
+    use j2lambert::bench::monte_carlo::{break_even, fixed_cost_seconds, monte_carlo};
+    let body = Body::builtin("jupiter").unwrap();
+    let lib = j2lambert::learn::library::ModelLibrary::builtin();
+    let model = lib.get("jupiter").map(|e| &e.guess);
+    let ranges = model.unwrap().ranges.clone();
+    let methods = [Method::Fast, Method::Sn];
+    let rows = monte_carlo(
+        &body,
+        &ranges,
+        &[3, 6],
+        &methods,
+        9,
+        &SolveOptions::default(),
+        model,
+        &|| {},
+    );
+    assert_eq!(rows.len(), 4);
+    let get = |m, k| rows.iter().find(|r| r.method == m && r.legs == k).unwrap();
+    for m in methods {
+        assert!(get(m, 6).solve_seconds >= get(m, 3).solve_seconds);
+        assert!(get(m, 6).converged >= get(m, 3).converged && get(m, 6).converged <= 6);
+        let r = get(m, 6);
+        assert!((r.total_seconds - r.solve_seconds - r.fixed_seconds).abs() < 1e-12);
+    }
+    assert_eq!(get(Method::Sn, 6).fixed_seconds, 0.0);
+    let fixed = fixed_cost_seconds(Method::Fast, model).expect("the shipped model records both");
+    assert!(fixed > 0.0 && get(Method::Fast, 3).fixed_seconds == fixed);
+    // A method is never "breaking even" with itself.
+    assert_eq!(break_even(&rows, Method::Sn, Method::Sn), None);
+}

@@ -98,6 +98,13 @@ pub fn draw_case(rng: &mut Rng, body: &Body, ranges: &SampleRanges, revs: u32) -
     }
 }
 
+pub mod monte_carlo;
+
+/// The stream index of leg `i` of the Monte Carlo sequence (apart from every per-N case).
+pub fn case_mc(i: usize) -> u64 {
+    (u64::MAX << 40) | i as u64
+}
+
 /// The stream index of case `k` of revolution count `revs`.
 pub fn case_index(revs: u32, k: usize) -> u64 {
     ((revs as u64) << 32) | k as u64

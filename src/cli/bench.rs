@@ -39,6 +39,11 @@ pub struct Args {
     /// Also write the rows as CSV (with a header) to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Instead of the per-N table, the paper's Fig. 12: total CPU time of each method for these
+    /// many random legs (N uniform in 0..=10), network methods including sample generation and
+    /// training time from the model's metadata, e.g. 1000,5000,10000,100000.
+    #[arg(long, value_parser = counts)]
+    pub monte_carlo: Option<Counts>,
     #[command(flatten)]
     pub models: ModelArgs,
 }
@@ -49,6 +54,26 @@ pub struct Revs(pub Vec<u32>);
 
 fn revs(s: &str) -> Result<Revs, String> {
     bench::parse_revs(s).map(Revs)
+}
+
+/// A parsed `--monte-carlo` list of leg counts.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Counts(pub Vec<usize>);
+
+fn counts(s: &str) -> Result<Counts, String> {
+    let list: Result<Vec<usize>, String> = s
+        .split(',')
+        .map(|p| match p.trim().parse::<usize>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => Err(format!(
+                "'{p}' is not a positive leg count (e.g. 1000,5000,10000)"
+            )),
+        })
+        .collect();
+    let mut list = list?;
+    list.sort_unstable();
+    list.dedup();
+    Ok(Counts(list))
 }
 
 /// Parses comma-separated method names, or `all`.
@@ -297,6 +322,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let ranges = model
         .map(|m| m.ranges.clone())
         .unwrap_or_else(|| SampleRanges::default_for(&args.body.name));
+    if let Some(c) = &args.monte_carlo {
+        return run_monte_carlo(args, &c.0, &pool, model, &ranges, entry.is_some());
+    }
     let config = Config {
         body: args.body.clone(),
         ranges,
@@ -349,6 +377,93 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(p) = &args.csv {
         write_atomic("--csv", p, &report_csv(&rows))?;
+    }
+    Ok(())
+}
+
+/// `bench --monte-carlo`: the totals table, the break-even counts and, with `--json`, the rows.
+fn run_monte_carlo(
+    args: &Args,
+    counts: &[usize],
+    pool: &rayon::ThreadPool,
+    model: Option<&crate::learn::igg::GuessModel>,
+    ranges: &SampleRanges,
+    has_model: bool,
+) -> anyhow::Result<()> {
+    use crate::bench::monte_carlo::{MAX_REVS, break_even, fixed_cost_seconds, monte_carlo};
+    let methods = &args.methods.0;
+    let max = counts.iter().copied().max().unwrap_or(0);
+    let pb = super::progress::bar(max as u64, "monte carlo");
+    let start = Instant::now();
+    let rows = pool.install(|| {
+        monte_carlo(
+            &args.body,
+            ranges,
+            counts,
+            methods,
+            args.seed,
+            &SolveOptions::default(),
+            model,
+            &|| pb.inc(1),
+        )
+    });
+    pb.finish_and_clear();
+    let mut s = format!(
+        "body {}  Monte Carlo: N uniform in 0..={MAX_REVS}, seed {}, {} threads, wall {:.1} s\n",
+        args.body.name,
+        args.seed,
+        pool.current_num_threads(),
+        start.elapsed().as_secs_f64()
+    );
+    if !has_model {
+        s += "no model: fast and dnn start from the Keplerian guess and carry no fixed cost\n";
+    }
+    for &m in methods {
+        if m.uses_network() && has_model && fixed_cost_seconds(m, model).is_none() {
+            s += &format!(
+                "{m}: the model records no sample-generation time; only its training time is \
+                 charged\n"
+            );
+        }
+    }
+    s += "total = solve time summed over the legs + one-off cost (network methods: sample \
+          generation + training, from the model's metadata), CPU seconds\n\n";
+    s += &format!(
+        "{:>8} {:<6} {:>10} {:>12} {:>10} {:>12}\n",
+        "legs", "method", "converged", "solve s", "fixed s", "total s"
+    );
+    for r in &rows {
+        s += &format!(
+            "{:>8} {:<6} {:>10} {:>12.2} {:>10.1} {:>12.2}\n",
+            r.legs,
+            r.method.to_string(),
+            r.converged,
+            r.solve_seconds,
+            r.fixed_seconds,
+            r.total_seconds
+        );
+    }
+    s += "\n";
+    for &m in methods.iter().filter(|m| m.uses_network()) {
+        for reference in [Method::Sn, Method::Hl] {
+            if !methods.contains(&reference) {
+                continue;
+            }
+            s += &match break_even(&rows, m, reference) {
+                Some(k) => format!("{m} breaks even with {reference} from about {k:.0} legs\n"),
+                None => format!("{m} does not break even with {reference} at these counts\n"),
+            };
+        }
+    }
+    s += "\nThe paper (Fig. 12): the DNN method beats SN and HL from 5000 legs on, sample \
+          generation and training included (not measured here).\n";
+    print_text(&s)?;
+    if let Some(p) = &args.json {
+        let j = serde_json::json!({
+            "machine": {"cores": cores(), "cpu": cpu_model()},
+            "monte_carlo": rows,
+        });
+        write_atomic("--json", p, &format!("{j}\n"))?;
     }
     Ok(())
 }
