@@ -146,7 +146,9 @@ fn row(revs: Option<u32>, cases: &[&Case]) -> ValidationRow {
 }
 
 /// The validation table: one row over all samples, then one per revolution count present.
-/// Samples the model gives no guess for are counted in the second return value.
+/// A sample the model gives no usable guess for counts with the Keplerian guess (what the
+/// solvers start from then); samples whose guess could not be propagated are left out and
+/// counted in the second return value.
 pub fn validate_model(
     model: &GuessModel,
     samples: &[Sample],
