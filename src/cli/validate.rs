@@ -73,7 +73,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.count,
         args.seed,
         if failed > 0 {
-            format!(", {failed} without a guess")
+            format!(", {failed} whose guess could not be propagated")
         } else {
             String::new()
         }
