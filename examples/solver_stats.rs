@@ -16,6 +16,7 @@
 mod cases;
 
 use j2lambert::Body;
+use j2lambert::bench::{mean, median};
 use j2lambert::dynamics::{State, propagate};
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::solve::{Method, Solution, SolveOptions, hl, solve_with_model};
@@ -60,27 +61,6 @@ fn parse_args() -> Result<Args, String> {
         }
     }
     Ok(a)
-}
-
-fn mean(x: &[f64]) -> f64 {
-    if x.is_empty() {
-        return f64::NAN;
-    }
-    x.iter().sum::<f64>() / x.len() as f64
-}
-
-fn median(x: &[f64]) -> f64 {
-    if x.is_empty() {
-        return f64::NAN;
-    }
-    let mut y = x.to_vec();
-    y.sort_by(f64::total_cmp);
-    let n = y.len();
-    if n % 2 == 1 {
-        y[n / 2]
-    } else {
-        0.5 * (y[n / 2 - 1] + y[n / 2])
-    }
 }
 
 fn main() {

@@ -275,7 +275,8 @@ pub struct Row {
     pub time_over_hl: Option<f64>,
 }
 
-fn mean(x: &[f64]) -> f64 {
+/// The arithmetic mean; NaN when empty.
+pub fn mean(x: &[f64]) -> f64 {
     if x.is_empty() {
         return f64::NAN;
     }
