@@ -272,11 +272,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 chunk.push('\n');
                 next += 1;
             }
-            if !chunk.is_empty() {
-                if let Err(e) = print_text(&chunk) {
-                    write_result = Err(e);
-                    break;
-                }
+            if !chunk.is_empty()
+                && let Err(e) = print_text(&chunk)
+            {
+                write_result = Err(e);
+                break;
             }
         }
     });

@@ -256,7 +256,7 @@ impl Model {
     /// [`predict`](Self::predict) over a row-major batch; returns the row-major outputs.
     pub fn predict_batch(&self, raw_inputs: &[f64]) -> Result<Vec<f64>, LearnError> {
         let (ni, no) = (self.inputs(), self.outputs());
-        if raw_inputs.len() % ni != 0 {
+        if !raw_inputs.len().is_multiple_of(ni) {
             return Err(LearnError::LengthMismatch {
                 what: format!("prediction batch of {ni} columns"),
                 expected: raw_inputs.len().div_ceil(ni) * ni,

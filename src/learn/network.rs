@@ -391,7 +391,7 @@ impl CandleMlp {
     /// Evaluates a row-major batch (`x.len()` a positive multiple of the input count);
     /// returns the row-major outputs.
     pub fn forward(&self, x: &[f64]) -> Result<Vec<f64>, LearnError> {
-        if x.is_empty() || x.len() % self.inputs != 0 {
+        if x.is_empty() || !x.len().is_multiple_of(self.inputs) {
             return Err(LearnError::LengthMismatch {
                 what: format!("candle input batch of {} columns", self.inputs),
                 expected: x.len().div_ceil(self.inputs).max(1) * self.inputs,
@@ -467,7 +467,7 @@ pub fn train(
     if x.is_empty() || y.is_empty() {
         return Err(LearnError::EmptyData("no training rows".into()));
     }
-    if x.len() % config.inputs != 0 {
+    if !x.len().is_multiple_of(config.inputs) {
         return Err(LearnError::LengthMismatch {
             what: format!("x ({} inputs per row)", config.inputs),
             expected: x.len().div_ceil(config.inputs) * config.inputs,

@@ -31,7 +31,7 @@ impl Standardizer {
                 "no rows to fit a standardizer on".into(),
             ));
         }
-        if data.len() % ncols != 0 {
+        if !data.len().is_multiple_of(ncols) {
             return Err(LearnError::LengthMismatch {
                 what: format!("standardizer data ({ncols} columns)"),
                 expected: data.len().div_ceil(ncols) * ncols,
@@ -171,7 +171,7 @@ impl Standardizer {
     }
 
     fn check_matrix(&self, data: &[f64]) -> Result<(), LearnError> {
-        if self.is_empty() || data.len() % self.len() != 0 {
+        if self.is_empty() || !data.len().is_multiple_of(self.len()) {
             return Err(LearnError::LengthMismatch {
                 what: format!("matrix of {} columns", self.len()),
                 expected: data.len().div_ceil(self.len().max(1)) * self.len(),

@@ -191,10 +191,10 @@ impl Leg {
                 format!("{} (revs = {})", self.branch, self.revs),
             );
         }
-        if let Some(n) = &self.normal {
-            if !n.iter().all(|c| c.is_finite()) || n.norm() == 0.0 {
-                return invalid("normal", "three finite numbers, not all 0", fmt_vec(n));
-            }
+        if let Some(n) = &self.normal
+            && (!n.iter().all(|c| c.is_finite()) || n.norm() == 0.0)
+        {
+            return invalid("normal", "three finite numbers, not all 0", fmt_vec(n));
         }
         let sin_t = (self.r0.normalize()).cross(&self.rf.normalize()).norm();
         if sin_t <= DEGENERATE_SIN && self.normal.is_none() {
