@@ -3,7 +3,7 @@
 //! neural network", JGCD 2022.
 //!
 //! Layers, bottom to top (a module imports only from those above it in this list):
-//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`] -> `cli`
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`], [`scenario`] -> `cli`
 //! ([`paths`] beside them).
 
 /// The solver benchmark (`j2lambert bench`): random legs with known solutions, per-method and
@@ -24,6 +24,8 @@ pub mod learn;
 pub mod paths;
 /// Seeded, reproducible random numbers.
 pub mod rng;
+/// Scenario files: tours of legs between positions, orbits and moons; load, check, solve, save.
+pub mod scenario;
 /// J2-perturbed Lambert solvers (sn, hl) on a common leg / solution / shooting core.
 pub mod solve;
 

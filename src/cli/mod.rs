@@ -4,13 +4,17 @@
 pub mod batch;
 pub mod bench;
 pub mod bodies;
+pub mod check;
 pub mod lambert;
 pub mod models;
 pub mod output;
 pub mod parse;
+pub mod paths;
 pub mod progress;
 pub mod propagate;
+pub mod run;
 pub mod samples;
+pub mod scenario_arg;
 pub mod solve;
 pub mod train;
 pub mod transfer;
@@ -48,6 +52,12 @@ pub enum Command {
     Validate(validate::Args),
     /// Benchmark the solvers on random legs with known solutions (per method and N).
     Bench(bench::Args),
+    /// Validate a scenario file without solving (every problem with file, line, leg and field).
+    Check(check::Args),
+    /// Solve every leg of a scenario and print the Δv, miss, iterations and time per method.
+    Run(run::Args),
+    /// Print the user scenario and model directories and the model search order.
+    Paths(paths::Args),
 }
 
 /// Runs a parsed command line.
@@ -63,6 +73,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Models(a)) => models::run(&a),
         Some(Command::Validate(a)) => validate::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
+        Some(Command::Check(a)) => check::run(&a),
+        Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Paths(a)) => paths::run(&a),
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

@@ -1,0 +1,75 @@
+//! `j2lambert check SCENARIO`: validates a scenario without solving: every leg's endpoints,
+//! epochs, revolution counts and branches, and every problem with its file position, leg and
+//! field. Exits non-zero when there is a problem.
+
+use super::output::print_text;
+use super::scenario_arg::load_scenario;
+use crate::scenario::plan::Plan;
+
+/// Arguments of `j2lambert check`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A scenario file, a file of the user scenario directory, or a shipped scenario name.
+    pub scenario: String,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let (loaded, _) = load_scenario(&args.scenario)?;
+    let sc = &loaded.scenario;
+    let plan = sc.plan().map_err(|i| anyhow::anyhow!("{i}"))?;
+    let mut s = describe(sc.name.as_str(), &plan);
+    for i in &loaded.issues {
+        s += &format!("rejected: {i}\n");
+    }
+    let problems = loaded.issues.len() + plan.issues().count();
+    if problems == 0 {
+        s += &format!("ok: {} legs, no problems\n", plan.legs.len());
+        print_text(&s)
+    } else {
+        print_text(&s)?;
+        anyhow::bail!("{problems} problem(s) in {}", args.scenario)
+    }
+}
+
+/// One line per planned leg: epochs, radii and the (revs, branch) variants.
+pub fn describe(name: &str, plan: &Plan) -> String {
+    let b = &plan.body;
+    let mut s = format!(
+        "scenario '{name}': body {} (mu {} km^3/s^2, R {} km, J2 {})\n",
+        b.name, b.mu_km3_s2, b.radius_km, b.j2
+    );
+    if !plan.moons.is_empty() {
+        let names: Vec<&str> = plan.moons.iter().map(|m| m.name.as_str()).collect();
+        s += &format!("moons: {}\n", names.join(", "));
+    }
+    for (k, leg) in plan.legs.iter().enumerate() {
+        match leg {
+            Ok(p) => {
+                let variants: Vec<String> = p
+                    .variants
+                    .iter()
+                    .map(|v| format!("{}{}", v.revs, &v.branch.to_string()[..1]))
+                    .collect();
+                s += &format!(
+                    "leg {} '{}': {} ; depart {:.0} s, tof {:.0} s, |r0| {:.0} km, |rf| {:.0} km, {}; variants {}",
+                    k + 1,
+                    p.name,
+                    p.method,
+                    p.depart_epoch_s,
+                    p.tof_s,
+                    p.r0.norm(),
+                    p.rf.norm(),
+                    p.variants[0].direction,
+                    variants.join(" ")
+                );
+                if !p.infeasible.is_empty() {
+                    let n: Vec<String> = p.infeasible.iter().map(|(n, _)| n.to_string()).collect();
+                    s += &format!(" (N = {} do not fit)", n.join(", "));
+                }
+                s += "\n";
+            }
+            Err(i) => s += &format!("problem: {i}\n"),
+        }
+    }
+    s
+}

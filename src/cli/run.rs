@@ -1,0 +1,310 @@
+//! `j2lambert run SCENARIO`: solves every leg of a scenario (each leg's method, one method, or
+//! all four) and prints, per leg, method and (revs, branch): convergence, Δv, terminal miss,
+//! iterations and time, then the tour totals per method with speed-ups over sn and hl.
+//! `--json FILE` / `--csv FILE` write every number (atomically). Legs with problems are
+//! reported and the others solved; the exit status is non-zero when a leg had a problem.
+
+use super::output::{json_vec, print_text};
+use super::parse;
+use super::scenario_arg::load_scenario;
+use crate::scenario::save::write_atomic;
+use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
+use crate::scenario::{Issue, LegResult};
+use crate::solve::Method;
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+/// Arguments of `j2lambert run`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A scenario file, a file of the user scenario directory, or a shipped scenario name.
+    pub scenario: String,
+    /// fast, dnn, sn, hl, or all (default: each leg's method from the file).
+    #[arg(long, value_parser = parse::methods)]
+    pub method: Option<parse::Methods>,
+    /// Write every number as JSON to FILE.
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    /// Write one CSV row per leg, method and variant to FILE.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[command(flatten)]
+    pub models: super::models::ModelArgs,
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let (loaded, _) = load_scenario(&args.scenario)?;
+    let sc = &loaded.scenario;
+    let plan = sc.plan().map_err(|i| anyhow::anyhow!("{i}"))?;
+    let library = args.models.library();
+    let methods: Option<Vec<Method>> = args.method.as_ref().map(|m| m.0.clone());
+    let results = solve_tour(
+        &plan,
+        methods.as_deref(),
+        &library,
+        &AtomicBool::new(false),
+        &mut |_| {},
+    );
+    let mut issues: Vec<&Issue> = loaded.issues.iter().collect();
+    issues.extend(plan.issues());
+    let mut used: Vec<Method> = Vec::new();
+    for r in &results {
+        if !used.contains(&r.method) {
+            used.push(r.method);
+        }
+    }
+    let totals: Vec<TourTotal> = used.iter().map(|&m| tour_total(m, &results)).collect();
+
+    let mut s = format!("scenario '{}' around {}\n", sc.name, plan.body.name);
+    s += &table(&results);
+    s += &totals_table(&totals);
+    for i in &issues {
+        s += &format!("problem: {i}\n");
+    }
+    print_text(&s)?;
+    if let Some(p) = &args.json {
+        let j = report_json(&sc.name, &plan.body.name, &results, &totals, &issues);
+        write_atomic(p, format!("{j}\n").as_bytes())?;
+    }
+    if let Some(p) = &args.csv {
+        write_atomic(p, report_csv(&results).as_bytes())?;
+    }
+    if !issues.is_empty() {
+        anyhow::bail!(
+            "{} leg problem(s); the other legs were solved",
+            issues.len()
+        );
+    }
+    Ok(())
+}
+
+fn opt(x: Option<f64>, prec: usize) -> String {
+    x.map_or_else(|| "-".into(), |v| format!("{v:.prec$}"))
+}
+
+fn table(results: &[LegResult]) -> String {
+    let mut s = format!(
+        "{:<3} {:<34} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10} {:>5} {:>5} {:>9}\n",
+        "leg",
+        "name",
+        "method",
+        "N",
+        "branch",
+        "conv",
+        "dv dep",
+        "dv arr",
+        "dv tot",
+        "miss km",
+        "iter",
+        "prop",
+        "time ms"
+    );
+    for r in results {
+        let best = r.best().map(|b| (b.leg.revs, b.leg.branch));
+        for v in &r.variants {
+            let mark = if best == Some((v.leg.revs, v.leg.branch)) && r.variants.len() > 1 {
+                "*"
+            } else {
+                ""
+            };
+            let name: String = r.name.chars().take(34).collect();
+            match &v.solution {
+                Ok(sol) => {
+                    s += &format!(
+                        "{:<3} {:<34} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10.2e} {:>5} {:>5} {:>9.3}\n",
+                        r.index + 1,
+                        name,
+                        r.method.to_string(),
+                        v.leg.revs,
+                        format!("{}{mark}", v.leg.branch),
+                        if sol.converged { "yes" } else { "NO" },
+                        opt(v.dv_departure_km_s, 3),
+                        opt(v.dv_arrival_km_s, 3),
+                        opt(v.dv_total_km_s, 3),
+                        sol.miss_km,
+                        sol.iterations,
+                        sol.propagations + sol.stm_propagations,
+                        sol.seconds * 1e3
+                    );
+                    if !sol.converged
+                        && let Some(m) = &sol.message
+                    {
+                        s += &format!("      not converged: {m}\n");
+                    }
+                }
+                Err(e) => {
+                    s += &format!(
+                        "{:<3} {:<34} {:<6} {:>3} {:<6} error: {e}\n",
+                        r.index + 1,
+                        name,
+                        r.method.to_string(),
+                        v.leg.revs,
+                        v.leg.branch.to_string()
+                    );
+                }
+            }
+        }
+    }
+    s += "(dv in km/s; * marks a leg's lowest-dv converged variant, which the tour totals use)\n";
+    s
+}
+
+fn totals_table(totals: &[TourTotal]) -> String {
+    let time_of = |m: Method| totals.iter().find(|t| t.method == m).map(|t| t.seconds);
+    let (sn, hl) = (time_of(Method::Sn), time_of(Method::Hl));
+    let mut s = format!(
+        "\n{:<6} {:>10} {:>12} {:>10} {:>8} {:>8}\n",
+        "method", "converged", "dv total", "time ms", "vs sn", "vs hl"
+    );
+    for t in totals {
+        let ratio = |base: Option<f64>| {
+            base.map_or_else(|| "-".into(), |b| format!("{:.2}x", b / t.seconds))
+        };
+        s += &format!(
+            "{:<6} {:>10} {:>12} {:>10.3} {:>8} {:>8}\n",
+            t.method.to_string(),
+            format!("{}/{}", t.converged_legs, t.legs),
+            if t.converged_legs == 0 {
+                "-".to_string()
+            } else {
+                format!("{:.4}", t.dv_total_km_s)
+            },
+            t.seconds * 1e3,
+            ratio(sn),
+            ratio(hl)
+        );
+    }
+    s
+}
+
+fn issue_json(i: &Issue) -> serde_json::Value {
+    serde_json::json!({
+        "leg": i.leg.as_ref().map(|l| l.index),
+        "leg_name": i.leg.as_ref().map(|l| l.name.clone()),
+        "field": i.field,
+        "message": i.message,
+        "line": i.location.as_ref().map(|l| l.line),
+        "column": i.location.as_ref().map(|l| l.column),
+        "text": i.to_string(),
+    })
+}
+
+fn report_json(
+    name: &str,
+    body: &str,
+    results: &[LegResult],
+    totals: &[TourTotal],
+    issues: &[&Issue],
+) -> serde_json::Value {
+    let legs: Vec<_> = results
+        .iter()
+        .map(|r| {
+            let variants: Vec<_> = r
+                .variants
+                .iter()
+                .map(|v| match &v.solution {
+                    Ok(s) => serde_json::json!({
+                        "revs": v.leg.revs,
+                        "branch": v.leg.branch.to_string(),
+                        "converged": s.converged,
+                        "v0": json_vec(&s.v0),
+                        "vf": json_vec(&s.vf),
+                        "miss_km": s.miss_km,
+                        "iterations": s.iterations,
+                        "propagations": s.propagations,
+                        "stm_propagations": s.stm_propagations,
+                        "seconds": s.seconds,
+                        "dv_departure_km_s": v.dv_departure_km_s,
+                        "dv_arrival_km_s": v.dv_arrival_km_s,
+                        "dv_total_km_s": v.dv_total_km_s,
+                        "message": s.message,
+                    }),
+                    Err(e) => serde_json::json!({
+                        "revs": v.leg.revs,
+                        "branch": v.leg.branch.to_string(),
+                        "error": e.to_string(),
+                    }),
+                })
+                .collect();
+            let best = r.best().map(|b| {
+                r.variants
+                    .iter()
+                    .position(|v| std::ptr::eq(v, b))
+                    .unwrap_or(0)
+            });
+            serde_json::json!({
+                "index": r.index,
+                "name": r.name,
+                "method": r.method.to_string(),
+                "variants": variants,
+                "best": best,
+            })
+        })
+        .collect();
+    let totals: Vec<_> = totals
+        .iter()
+        .map(|t| {
+            serde_json::json!({
+                "method": t.method.to_string(),
+                "legs": t.legs,
+                "converged_legs": t.converged_legs,
+                "dv_total_km_s": t.dv_total_km_s,
+                "seconds": t.seconds,
+            })
+        })
+        .collect();
+    let issues: Vec<_> = issues.iter().map(|i| issue_json(i)).collect();
+    serde_json::json!({
+        "scenario": name,
+        "body": body,
+        "legs": legs,
+        "totals": totals,
+        "issues": issues,
+    })
+}
+
+fn report_csv(results: &[LegResult]) -> String {
+    let mut s = String::from(
+        "leg,name,method,revs,branch,converged,miss_km,iterations,propagations,seconds,\
+         dv_departure_km_s,dv_arrival_km_s,dv_total_km_s,v0_x,v0_y,v0_z,error\n",
+    );
+    let f = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
+    for r in results {
+        let name = r.name.replace('"', "\"\"");
+        for v in &r.variants {
+            match &v.solution {
+                Ok(sol) => {
+                    s += &format!(
+                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                        r.index,
+                        r.method,
+                        v.leg.revs,
+                        v.leg.branch,
+                        sol.converged,
+                        sol.miss_km,
+                        sol.iterations,
+                        sol.propagations + sol.stm_propagations,
+                        sol.seconds,
+                        f(v.dv_departure_km_s),
+                        f(v.dv_arrival_km_s),
+                        f(v.dv_total_km_s),
+                        sol.v0.x,
+                        sol.v0.y,
+                        sol.v0.z
+                    );
+                }
+                Err(e) => {
+                    s += &format!(
+                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,\"{}\"\n",
+                        r.index,
+                        r.method,
+                        v.leg.revs,
+                        v.leg.branch,
+                        e.to_string().replace('"', "\"\"")
+                    );
+                }
+            }
+        }
+    }
+    s
+}

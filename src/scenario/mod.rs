@@ -1,0 +1,58 @@
+//! Scenario files: an analyst's plan, a central body and a sequence of transfer legs, loaded
+//! from TOML, checked, solved and saved back.
+//!
+//! - [`format`]: what a file holds (serde types); [`duration`]: "3.5 d"-style times;
+//! - [`moons`]: the built-in moons (circular orbits) usable as endpoints;
+//! - [`load`]: parsing with file, line, column and field in every error; a bad leg is
+//!   reported and kept, the others load;
+//! - [`save`]: TOML output and the atomic save (temporary file, then rename);
+//! - [`plan`]: from a file's legs to solvable [`crate::solve::Leg`]s (positions, epochs,
+//!   revolution counts and branches), each physical error naming its leg and field;
+//! - [`tour`]: solving planned legs and their departure / arrival / total Δv;
+//! - [`edit`]: field-by-field editing of a leg (the TUI's form);
+//! - [`shipped`]: the scenarios of `scenarios/`, built into the binary.
+//!
+//! Epochs are seconds past the scenario epoch; no calendar or ephemeris is needed.
+
+pub mod duration;
+pub mod edit;
+pub mod format;
+pub mod load;
+pub mod moons;
+pub mod plan;
+pub mod save;
+pub mod shipped;
+pub mod tour;
+
+pub use duration::Duration;
+pub use format::{
+    BodySpec, BranchChoice, Endpoint, LegSpec, MethodName, MoonSpec, Revs, SolverSpec,
+};
+pub use load::{Issue, LegRef, LoadError, Loaded, Location};
+pub use plan::PlannedLeg;
+pub use save::SaveError;
+pub use tour::{LegResult, VariantResult, solve_leg};
+
+/// A scenario: a central body, solver defaults, moon overrides and legs, in file order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    pub name: String,
+    pub body: BodySpec,
+    pub solver: SolverSpec,
+    pub moons: Vec<MoonSpec>,
+    /// The legs that parsed, in file order.
+    pub legs: Vec<LegSpec>,
+    /// Legs that did not parse, kept verbatim so that saving does not lose them.
+    pub rejected: Vec<RejectedLeg>,
+}
+
+/// A `[[legs]]` table that did not parse.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RejectedLeg {
+    /// Its 0-based position among the file's `[[legs]]` tables.
+    pub index: usize,
+    /// The table as written.
+    pub raw: toml::Table,
+    /// Why it was rejected.
+    pub issue: Issue,
+}

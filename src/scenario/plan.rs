@@ -1,0 +1,649 @@
+//! From a scenario's legs to solvable [`Leg`]s: the body, the moons, each endpoint's position
+//! (and orbit velocity) at its epoch, the revolution counts and branches. Every physical
+//! error names its leg and field; a bad leg never stops the others (a leg that departs from a
+//! bad leg's arrival fails with a message that says so).
+//!
+//! Conventions:
+//! - a leg departs at `depart_epoch`, by default the previous leg's arrival epoch (0 for the
+//!   first), and arrives `tof` later (or at `arrive_epoch`);
+//! - `departure = "previous"` is the previous leg's arrival point; when that was a moon the
+//!   departure is the moon at the departure epoch (which may be later: a stay at the moon);
+//! - the direction is `prograde` when given, else that of the departure orbit (sign of
+//!   (r0 x v)_z) when the departure has a velocity, else prograde;
+//! - the transfer-plane normal (used only for 180/360-degree legs) is `normal` when given,
+//!   else the departure orbit's r0 x v.
+
+use super::Scenario;
+use super::format::{BodySpec, BranchChoice, ElementsSpec, Endpoint, LegSpec, Revs};
+use super::load::Issue;
+use super::moons::{Moon, builtin_moons};
+use crate::Vector3;
+use crate::body::Body;
+use crate::dynamics::PropagationOptions;
+use crate::kepler::elements::{Elements, from_rp_ra, mean_to_true_anomaly, state_from_elements};
+use crate::kepler::{Branch, Direction, MAX_REVS_LIMIT, min_tof_s};
+use crate::solve::{Leg, LegError, Method, SolveOptions};
+
+/// Upper bound of `revs = "all"` when `max_revs` is not given.
+pub const DEFAULT_MAX_REVS: u32 = 10;
+
+/// A leg ready to solve: one [`Leg`] per revolution count and branch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlannedLeg {
+    /// Position in [`Scenario::legs`].
+    pub index: usize,
+    pub name: String,
+    /// The leg's method, else the scenario's, else fast.
+    pub method: Method,
+    /// s past the scenario epoch.
+    pub depart_epoch_s: f64,
+    pub arrive_epoch_s: f64,
+    pub tof_s: f64,
+    /// Departure and arrival positions, km.
+    pub r0: Vector3<f64>,
+    pub rf: Vector3<f64>,
+    /// Velocity of the orbit at the departure point (moon, elements, or given), km/s.
+    pub departure_velocity: Option<Vector3<f64>>,
+    /// Velocity of the orbit at the arrival point, km/s.
+    pub arrival_velocity: Option<Vector3<f64>>,
+    /// Whether the departure is the previous leg's arrival (whose solved arrival velocity then
+    /// gives the departure Δv when the point has no orbit velocity of its own).
+    pub departs_from_previous: bool,
+    /// The moon the leg arrives at, if any.
+    pub arrival_moon: Option<String>,
+    /// One leg per (revs, branch), in order of N then branch.
+    pub variants: Vec<Leg>,
+    /// Revolution counts of `revs = "all"` that the tof does not allow: (N, minimum tof s).
+    pub infeasible: Vec<(u32, f64)>,
+}
+
+/// A scenario resolved against its body: what [`super::tour`] solves.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub body: Body,
+    pub moons: Vec<Moon>,
+    pub options: SolveOptions,
+    /// One entry per leg of [`Scenario::legs`], in order.
+    pub legs: Vec<Result<PlannedLeg, Issue>>,
+}
+
+impl Plan {
+    /// The issues of the legs that could not be planned.
+    pub fn issues(&self) -> impl Iterator<Item = &Issue> {
+        self.legs.iter().filter_map(|l| l.as_ref().err())
+    }
+}
+
+fn top_issue(field: &str, message: String) -> Issue {
+    Issue {
+        leg: None,
+        field: field.to_string(),
+        message,
+        location: None,
+    }
+}
+
+impl Scenario {
+    /// The central body of the scenario.
+    pub fn resolve_body(&self) -> Result<Body, Issue> {
+        match &self.body {
+            BodySpec::Named(n) => Body::builtin(n),
+            BodySpec::Custom(c) => Body::custom(&c.name, c.mu, c.radius, c.j2),
+        }
+        .map_err(|e| top_issue("body", e.to_string()))
+    }
+
+    /// The body's catalogue moons with this scenario's overrides and additions.
+    pub fn resolve_moons(&self, body: &Body) -> Result<Vec<Moon>, Issue> {
+        let mut moons = builtin_moons(&body.name);
+        for spec in &self.moons {
+            let field = |f: &str| format!("moons '{}'.{f}", spec.name);
+            let existing = moons
+                .iter()
+                .position(|m| m.name.eq_ignore_ascii_case(&spec.name));
+            let mut m = match existing {
+                Some(k) => moons[k].clone(),
+                None => {
+                    let (Some(r), Some(p)) = (spec.radius_km, &spec.period) else {
+                        return Err(top_issue(
+                            &field("radius_km"),
+                            format!(
+                                "'{}' is not a built-in moon of {}, so it needs radius_km and period",
+                                spec.name, body.name
+                            ),
+                        ));
+                    };
+                    Moon {
+                        name: spec.name.clone(),
+                        body: body.name.clone(),
+                        radius_km: r,
+                        period_s: p.seconds,
+                        inclination_rad: 0.0,
+                        raan_rad: 0.0,
+                        phase_rad: 0.0,
+                    }
+                }
+            };
+            if let Some(r) = spec.radius_km {
+                m.radius_km = r;
+            }
+            if let Some(p) = &spec.period {
+                m.period_s = p.seconds;
+            }
+            if let Some(i) = spec.inclination_deg {
+                m.inclination_rad = i.to_radians();
+            }
+            if let Some(o) = spec.raan_deg {
+                m.raan_rad = o.to_radians();
+            }
+            if let Some(ph) = spec.phase_deg {
+                m.phase_rad = ph.to_radians();
+            }
+            if !(m.radius_km.is_finite() && m.radius_km > body.radius_km) {
+                return Err(top_issue(
+                    &field("radius_km"),
+                    format!(
+                        "must be finite and above the body's radius {} km, got {}",
+                        body.radius_km, m.radius_km
+                    ),
+                ));
+            }
+            if !(m.period_s.is_finite() && m.period_s > 0.0) {
+                return Err(top_issue(
+                    &field("period"),
+                    format!("must be finite and > 0 s, got {}", m.period_s),
+                ));
+            }
+            for (f, v) in [
+                ("inclination_deg", m.inclination_rad),
+                ("raan_deg", m.raan_rad),
+                ("phase_deg", m.phase_rad),
+            ] {
+                if !v.is_finite() {
+                    return Err(top_issue(&field(f), format!("must be finite, got {v}")));
+                }
+            }
+            match existing {
+                Some(k) => moons[k] = m,
+                None => moons.push(m),
+            }
+        }
+        Ok(moons)
+    }
+
+    /// Solver settings of the scenario's `[solver]` table.
+    pub fn solve_options(&self) -> Result<SolveOptions, Issue> {
+        let mut opts = SolveOptions::default();
+        if let Some(t) = self.solver.tolerance_km {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(top_issue(
+                    "solver.tolerance_km",
+                    format!("must be finite and > 0 km, got {t}"),
+                ));
+            }
+            opts.tol_km = t;
+        }
+        if let Some(n) = self.solver.max_iterations {
+            if n == 0 {
+                return Err(top_issue(
+                    "solver.max_iterations",
+                    "must be at least 1, got 0".into(),
+                ));
+            }
+            opts.max_iterations = Some(n);
+        }
+        if let Some(t) = self.solver.propagation_tolerance {
+            if !(t.is_finite() && t > 0.0 && t < 1.0) {
+                return Err(top_issue(
+                    "solver.propagation_tolerance",
+                    format!("must be in (0, 1), got {t}"),
+                ));
+            }
+            opts.propagation = PropagationOptions {
+                rel_tol: t,
+                abs_tol: t,
+                ..PropagationOptions::default()
+            };
+        }
+        Ok(opts)
+    }
+
+    /// Resolves the body, moons, solver settings and every leg.
+    pub fn plan(&self) -> Result<Plan, Issue> {
+        let body = self.resolve_body()?;
+        let moons = self.resolve_moons(&body)?;
+        let options = self.solve_options()?;
+        let default_method = self.solver.method.map_or(Method::Fast, |m| m.0);
+        let times = self.leg_times();
+        let mut legs: Vec<Result<PlannedLeg, Issue>> = Vec::with_capacity(self.legs.len());
+        for (k, spec) in self.legs.iter().enumerate() {
+            let ctx = LegContext {
+                body: &body,
+                moons: &moons,
+                spec,
+                index: k,
+                file_index: self.file_index(k),
+                times: times[k].clone(),
+                previous: if k == 0 {
+                    None
+                } else {
+                    Some((&legs[k - 1], self.file_index(k - 1)))
+                },
+                default_method,
+            };
+            let planned = ctx.plan();
+            legs.push(planned);
+        }
+        Ok(Plan {
+            body,
+            moons,
+            options,
+            legs,
+        })
+    }
+
+    /// Each leg's departure epoch and tof, s. They chain (a leg departs by default at the
+    /// previous leg's arrival epoch) whether or not the legs are physically valid, so that
+    /// one bad endpoint does not hide the problems of the legs after it.
+    fn leg_times(&self) -> Vec<Result<(f64, f64), Issue>> {
+        let mut out: Vec<Result<(f64, f64), Issue>> = Vec::with_capacity(self.legs.len());
+        for (k, spec) in self.legs.iter().enumerate() {
+            let fi = self.file_index(k);
+            let issue = |field: &str, m: String| Issue::leg(fi, &spec.name, field, m);
+            let depart = match &spec.depart_epoch {
+                Some(d) if d.seconds.is_finite() => Ok(d.seconds),
+                Some(d) => Err(issue(
+                    "depart_epoch",
+                    format!("must be finite, got {}", d.seconds),
+                )),
+                None if fi == 0 => Ok(0.0),
+                None if k > 0 && self.file_index(k - 1) + 1 == fi => match &out[k - 1] {
+                    Ok((d, t)) => Ok(d + t),
+                    Err(_) => Err(issue(
+                        "depart_epoch",
+                        format!(
+                            "leg {fi}'s arrival epoch, this leg's default departure epoch, is unknown \
+                             (its times have a problem); give depart_epoch"
+                        ),
+                    )),
+                },
+                None => Err(issue(
+                    "depart_epoch",
+                    format!(
+                        "leg {fi} could not be read, so its arrival epoch, this leg's default \
+                         departure epoch, is unknown; give depart_epoch"
+                    ),
+                )),
+            };
+            let times = depart.and_then(|d| {
+                let tof = match (&spec.tof, &spec.arrive_epoch) {
+                    (Some(_), Some(_)) => {
+                        return Err(issue("tof", "give tof or arrive_epoch, not both".into()));
+                    }
+                    (None, None) => {
+                        return Err(issue(
+                            "tof",
+                            "missing: give tof (\"3.5 d\", seconds) or arrive_epoch".into(),
+                        ));
+                    }
+                    (Some(t), None) => t.seconds,
+                    (None, Some(a)) => a.seconds - d,
+                };
+                if !(tof.is_finite() && tof > 0.0) {
+                    let field = if spec.tof.is_some() {
+                        "tof"
+                    } else {
+                        "arrive_epoch"
+                    };
+                    return Err(issue(
+                        field,
+                        format!("the time of flight must be finite and > 0 s, got {tof} s"),
+                    ));
+                }
+                Ok((d, tof))
+            });
+            out.push(times);
+        }
+        out
+    }
+
+    /// Position among the file's `[[legs]]` tables of `legs[k]` (rejected legs count).
+    pub fn file_index(&self, k: usize) -> usize {
+        let mut valid = 0;
+        for index in 0.. {
+            if self.rejected.iter().any(|r| r.index == index) {
+                continue;
+            }
+            if valid == k {
+                return index;
+            }
+            valid += 1;
+        }
+        unreachable!()
+    }
+}
+
+struct LegContext<'a> {
+    body: &'a Body,
+    moons: &'a [Moon],
+    spec: &'a LegSpec,
+    index: usize,
+    file_index: usize,
+    /// (departure epoch, tof), s.
+    times: Result<(f64, f64), Issue>,
+    previous: Option<(&'a Result<PlannedLeg, Issue>, usize)>,
+    default_method: Method,
+}
+
+/// A position and the velocity of the orbit there, if known.
+type Point = (Vector3<f64>, Option<Vector3<f64>>);
+
+impl LegContext<'_> {
+    fn issue(&self, field: &str, message: impl Into<String>) -> Issue {
+        Issue::leg(self.file_index, &self.spec.name, field, message)
+    }
+
+    fn previous(&self, field: &str) -> Result<&PlannedLeg, Issue> {
+        match self.previous {
+            None => Err(self.issue(field, "the first leg has no previous leg")),
+            Some((_, fi)) if fi + 1 != self.file_index => Err(self.issue(
+                field,
+                format!(
+                    "the previous leg (leg {}) could not be read",
+                    self.file_index
+                ),
+            )),
+            Some((Err(_), fi)) => Err(self.issue(
+                field,
+                format!(
+                    "the previous leg (leg {}) has a problem; fix it first",
+                    fi + 1
+                ),
+            )),
+            Some((Ok(p), _)) => Ok(p),
+        }
+    }
+
+    fn plan(&self) -> Result<PlannedLeg, Issue> {
+        let spec = self.spec;
+        let (depart_epoch_s, tof_s) = self.times.clone()?;
+        let arrive_epoch_s = depart_epoch_s + tof_s;
+
+        let departs_from_previous = spec.departure == Endpoint::Previous;
+        let (r0, v_dep) = if departs_from_previous {
+            let prev = self.previous("departure")?;
+            match &prev.arrival_moon {
+                Some(name) => {
+                    if depart_epoch_s < prev.arrive_epoch_s {
+                        return Err(self.issue(
+                            "depart_epoch",
+                            format!(
+                                "{depart_epoch_s} s is before the previous leg's arrival at {name} ({} s)",
+                                prev.arrive_epoch_s
+                            ),
+                        ));
+                    }
+                    let (r, v) = self.moon(name, "departure")?.state_at(depart_epoch_s);
+                    (r, Some(v))
+                }
+                None => {
+                    if depart_epoch_s != prev.arrive_epoch_s {
+                        return Err(self.issue(
+                            "depart_epoch",
+                            format!(
+                                "a departure from the previous arrival point must leave at its arrival epoch {} s (only a moon can be waited at), got {depart_epoch_s} s",
+                                prev.arrive_epoch_s
+                            ),
+                        ));
+                    }
+                    (prev.rf, prev.arrival_velocity)
+                }
+            }
+        } else {
+            self.point(&spec.departure, "departure", depart_epoch_s)?
+        };
+        if spec.arrival == Endpoint::Previous {
+            return Err(self.issue("arrival", "\"previous\" is only allowed as a departure"));
+        }
+        let (rf, v_arr) = self.point(&spec.arrival, "arrival", arrive_epoch_s)?;
+        let arrival_moon = match &spec.arrival {
+            Endpoint::Moon(m) => Some(self.moon(m, "arrival")?.name.clone()),
+            _ => None,
+        };
+
+        let direction = match (spec.prograde, v_dep) {
+            (Some(true), _) => Direction::Prograde,
+            (Some(false), _) => Direction::Retrograde,
+            (None, Some(v)) if r0.cross(&v).z < 0.0 => Direction::Retrograde,
+            _ => Direction::Prograde,
+        };
+        let normal = match (spec.normal, v_dep) {
+            (Some(n), _) => Some(Vector3::from(n)),
+            (None, Some(v)) => Some(r0.cross(&v)).filter(|n| n.norm() > 0.0),
+            _ => None,
+        };
+        let leg_for = |revs: u32, branch: Branch| Leg {
+            body: self.body.clone(),
+            r0,
+            rf,
+            tof_s,
+            revs,
+            branch,
+            direction,
+            normal,
+        };
+        let branches = |revs: u32| -> Vec<Branch> {
+            if revs == 0 {
+                return vec![Branch::Single];
+            }
+            match spec.branch.unwrap_or(BranchChoice::Both) {
+                BranchChoice::Left => vec![Branch::Left],
+                BranchChoice::Right => vec![Branch::Right],
+                BranchChoice::Both => vec![Branch::Left, Branch::Right],
+            }
+        };
+        let mut variants = Vec::new();
+        let mut infeasible = Vec::new();
+        match spec.revs {
+            Revs::Count(n) => {
+                for b in branches(n) {
+                    let leg = leg_for(n, b);
+                    leg.validate().map_err(|e| self.leg_error(e))?;
+                    variants.push(leg);
+                }
+            }
+            Revs::All => {
+                let max = spec.max_revs.unwrap_or(DEFAULT_MAX_REVS);
+                if max > MAX_REVS_LIMIT {
+                    return Err(self.issue(
+                        "max_revs",
+                        format!("must be at most {MAX_REVS_LIMIT}, got {max}"),
+                    ));
+                }
+                for n in 0..=max {
+                    let probe = leg_for(n, branches(n)[0]);
+                    match probe.validate() {
+                        Ok(()) => variants.extend(branches(n).into_iter().map(|b| leg_for(n, b))),
+                        Err(LegError::Infeasible { min_tof_s, .. }) => {
+                            infeasible.push((n, min_tof_s))
+                        }
+                        Err(e) => return Err(self.leg_error(e)),
+                    }
+                }
+                if variants.is_empty() {
+                    let min0 =
+                        min_tof_s(self.body.mu_km3_s2, &r0, &rf, 0, direction, normal.as_ref())
+                            .unwrap_or(f64::NAN);
+                    return Err(self.issue(
+                        "tof",
+                        format!("no revolution count 0..={max} fits in {tof_s} s (the 0-revolution minimum is {min0} s)"),
+                    ));
+                }
+            }
+        }
+        Ok(PlannedLeg {
+            index: self.index,
+            name: spec.name.clone(),
+            method: spec.method.map_or(self.default_method, |m| m.0),
+            depart_epoch_s,
+            arrive_epoch_s,
+            tof_s,
+            r0,
+            rf,
+            departure_velocity: v_dep,
+            arrival_velocity: v_arr,
+            departs_from_previous,
+            arrival_moon,
+            variants,
+            infeasible,
+        })
+    }
+
+    /// A [`LegError`] with the scenario's field names.
+    fn leg_error(&self, e: LegError) -> Issue {
+        let field = match &e {
+            LegError::Invalid { field, .. } | LegError::Kepler { field, .. } => match *field {
+                "r0" => "departure",
+                "rf" => "arrival",
+                "tof" | "tof_s" => "tof",
+                f => f,
+            },
+            LegError::Infeasible { .. } => "revs",
+            LegError::DegeneratePlane { .. } => "normal",
+        };
+        let message = e.to_string();
+        let message = message
+            .strip_prefix(&format!("field {field}: "))
+            .map(str::to_string)
+            .unwrap_or(message);
+        self.issue(field, message)
+    }
+
+    fn moon(&self, name: &str, field: &str) -> Result<&Moon, Issue> {
+        self.moons
+            .iter()
+            .find(|m| m.name.eq_ignore_ascii_case(name.trim()))
+            .ok_or_else(|| {
+                let known: Vec<&str> = self.moons.iter().map(|m| m.name.as_str()).collect();
+                self.issue(
+                    &format!("{field}.moon"),
+                    format!(
+                        "{} has no moon '{name}'; its moons: {}",
+                        self.body.name,
+                        if known.is_empty() {
+                            "none (add one in [[moons]])".to_string()
+                        } else {
+                            known.join(", ")
+                        }
+                    ),
+                )
+            })
+    }
+
+    /// The position (and orbit velocity) of an endpoint at `epoch_s`.
+    fn point(&self, e: &Endpoint, field: &str, epoch_s: f64) -> Result<Point, Issue> {
+        let (r, v) = match e {
+            Endpoint::Previous => unreachable!("handled by the caller"),
+            Endpoint::Moon(name) => {
+                let (r, v) = self.moon(name, field)?.state_at(epoch_s);
+                (r, Some(v))
+            }
+            Endpoint::Position { position, velocity } => {
+                let r = Vector3::from(*position);
+                if !r.iter().all(|c| c.is_finite()) {
+                    return Err(self.issue(
+                        &format!("{field}.position"),
+                        format!("must be three finite numbers (km), got {position:?}"),
+                    ));
+                }
+                let v = velocity.map(Vector3::from);
+                if let Some(v) = &v
+                    && !v.iter().all(|c| c.is_finite())
+                {
+                    return Err(self.issue(
+                        &format!("{field}.velocity"),
+                        format!("must be three finite numbers (km/s), got {velocity:?}"),
+                    ));
+                }
+                (r, v)
+            }
+            Endpoint::Elements(el) => {
+                let (r, v) = self.elements_state(el, field)?;
+                (r, Some(v))
+            }
+        };
+        let n = r.norm();
+        if n <= self.body.radius_km {
+            let sub = match e {
+                Endpoint::Position { .. } => format!("{field}.position"),
+                Endpoint::Moon(_) => format!("{field}.moon"),
+                _ => field.to_string(),
+            };
+            return Err(self.issue(
+                &sub,
+                format!(
+                    "the point [{}, {}, {}] km is inside {} (|r| = {n} km <= R = {} km)",
+                    r.x, r.y, r.z, self.body.name, self.body.radius_km
+                ),
+            ));
+        }
+        Ok((r, v))
+    }
+
+    fn elements_state(
+        &self,
+        el: &ElementsSpec,
+        field: &str,
+    ) -> Result<(Vector3<f64>, Vector3<f64>), Issue> {
+        let f = |k: &str| format!("{field}.{k}");
+        let (a, e) = match (el.a, el.e, el.rp, el.ra) {
+            (Some(a), Some(e), None, None) => (a, e),
+            (None, None, Some(rp), Some(ra)) => {
+                if !(rp.is_finite() && ra.is_finite() && rp > 0.0 && ra >= rp) {
+                    return Err(self.issue(
+                        &f("rp"),
+                        format!("need 0 < rp <= ra (km), got rp = {rp}, ra = {ra}"),
+                    ));
+                }
+                from_rp_ra(rp, ra)
+            }
+            _ => {
+                return Err(self.issue(
+                    &f("a"),
+                    "give the orbit's size and shape as a and e, or as rp and ra (km)",
+                ));
+            }
+        };
+        if !(a.is_finite() && a > 0.0) {
+            return Err(self.issue(&f("a"), format!("must be finite and > 0 km, got {a}")));
+        }
+        if !(e.is_finite() && (0.0..1.0).contains(&e)) {
+            return Err(self.issue(
+                &f("e"),
+                format!("must be in [0, 1) (closed orbits), got {e}"),
+            ));
+        }
+        let nu = match (el.nu, el.m) {
+            (Some(_), Some(_)) => {
+                return Err(self.issue(
+                    &f("nu"),
+                    "give the true anomaly nu or the mean anomaly m, not both",
+                ));
+            }
+            (Some(nu), None) => nu.to_radians(),
+            (None, Some(m)) => mean_to_true_anomaly(m.to_radians(), e)
+                .map_err(|err| self.issue(&f("m"), err.to_string()))?,
+            (None, None) => 0.0,
+        };
+        let elements = Elements {
+            a_km: a,
+            e,
+            i_rad: el.i.to_radians(),
+            raan_rad: el.raan.to_radians(),
+            argp_rad: el.argp.to_radians(),
+            nu_rad: nu,
+        };
+        state_from_elements(self.body.mu_km3_s2, &elements)
+            .map_err(|err| self.issue(field, err.to_string()))
+    }
+}

@@ -1,0 +1,169 @@
+//! `check`, `run` and `paths` as a user and a script see them.
+
+use std::process::{Command, Output};
+
+fn j2l(home: &std::path::Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+        .args(args)
+        .env("J2LAMBERT_HOME", home)
+        .output()
+        .expect("binary runs")
+}
+
+fn text(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr)
+}
+
+const BAD: &str = r#"name = "bad"
+body = "jupiter"
+
+[[legs]]
+name = "good"
+departure = { moon = "Io" }
+arrival = { moon = "Europa" }
+tof = "1.5 d"
+
+[[legs]]
+name = "typo"
+departure = { moon = "Io" }
+arrival = { moon = "Europa" }
+tfo = "1.5 d"
+
+[[legs]]
+name = "no moon"
+departure = { moon = "Titan" }
+arrival = { moon = "Europa" }
+depart_epoch = 0
+tof = "1 d"
+"#;
+
+#[test]
+fn check_accepts_every_shipped_scenario_by_name() {
+    let home = tempfile::tempdir().unwrap();
+    for name in [
+        "jovian-tour",
+        "earth-rendezvous",
+        "saturn-titan.toml",
+        "stress-180-360",
+    ] {
+        let out = j2l(home.path(), &["check", name]);
+        assert!(out.status.success(), "{name}: {}", text(&out));
+        assert!(text(&out).contains("no problems"), "{}", text(&out));
+    }
+}
+
+#[test]
+fn check_reports_every_problem_with_its_place_and_fails() {
+    let home = tempfile::tempdir().unwrap();
+    let path = home.path().join("bad.toml");
+    std::fs::write(&path, BAD).unwrap();
+    let out = j2l(home.path(), &["check", path.to_str().unwrap()]);
+    assert!(!out.status.success());
+    let t = text(&out);
+    assert!(
+        t.contains("bad.toml:14:1: leg 2 'typo': field tfo: unknown field `tfo`"),
+        "{t}"
+    );
+    assert!(
+        t.contains("leg 3 'no moon': field departure.moon: jupiter has no moon 'Titan'"),
+        "{t}"
+    );
+    assert!(t.contains("leg 1 'good'"), "{t}");
+    assert!(t.contains("2 problem(s)"), "{t}");
+}
+
+#[test]
+fn run_solves_the_good_legs_writes_json_and_csv_and_fails_for_the_bad_ones() {
+    let home = tempfile::tempdir().unwrap();
+    let path = home.path().join("bad.toml");
+    std::fs::write(&path, BAD).unwrap();
+    let json = home.path().join("out.json");
+    let csv = home.path().join("out.csv");
+    let out = j2l(
+        home.path(),
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--method",
+            "sn",
+            "--json",
+            json.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+        ],
+    );
+    assert!(!out.status.success(), "{}", text(&out));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["legs"].as_array().unwrap().len(), 1);
+    assert_eq!(j["legs"][0]["name"], "good");
+    assert_eq!(j["legs"][0]["variants"][0]["converged"], true);
+    assert_eq!(j["issues"].as_array().unwrap().len(), 2);
+    assert_eq!(j["issues"][0]["line"], 14);
+    let c = std::fs::read_to_string(&csv).unwrap();
+    assert!(c.starts_with("leg,name,method,revs,branch,converged"));
+    assert_eq!(c.lines().count(), 2);
+}
+
+#[test]
+fn run_all_methods_reports_totals_and_speed_ups() {
+    let home = tempfile::tempdir().unwrap();
+    let json = home.path().join("out.json");
+    let out = j2l(
+        home.path(),
+        &[
+            "run",
+            "earth-rendezvous",
+            "--method",
+            "all",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let t = text(&out);
+    assert!(t.contains("vs sn") && t.contains("vs hl"), "{t}");
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let totals = j["totals"].as_array().unwrap();
+    let methods: Vec<&str> = totals
+        .iter()
+        .map(|t| t["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods, ["fast", "dnn", "sn", "hl"]);
+    for t in totals {
+        assert_eq!(t["converged_legs"], 3, "{t}");
+        assert!(t["dv_total_km_s"].as_f64().unwrap() > 0.0);
+    }
+    // 3 legs x 4 methods.
+    assert_eq!(j["legs"].as_array().unwrap().len(), 12);
+}
+
+#[test]
+fn paths_and_user_scenarios_follow_j2lambert_home() {
+    let home = tempfile::tempdir().unwrap();
+    let out = j2l(home.path(), &["paths", "--json"]);
+    assert!(out.status.success());
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let root = home.path().display().to_string();
+    assert_eq!(j["user_scenarios"], format!("{root}/scenarios"));
+    assert_eq!(j["user_models"], format!("{root}/models"));
+    assert_eq!(j["model_search_order"][0], "--models DIR");
+    assert_eq!(j["model_search_order"][2], "built-in");
+    // A scenario in the user directory is found by name.
+    std::fs::create_dir_all(home.path().join("scenarios")).unwrap();
+    std::fs::write(
+        home.path().join("scenarios/mine.toml"),
+        BAD.split("\n[[legs]]\nname = \"typo\"").next().unwrap(),
+    )
+    .unwrap();
+    let out = j2l(home.path(), &["check", "mine"]);
+    assert!(out.status.success(), "{}", text(&out));
+    let out = j2l(home.path(), &["check", "nowhere"]);
+    assert!(!out.status.success());
+    assert!(
+        text(&out).contains("no scenario 'nowhere'"),
+        "{}",
+        text(&out)
+    );
+}
