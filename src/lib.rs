@@ -3,7 +3,7 @@
 //! neural network", JGCD 2022.
 //!
 //! Layers, bottom to top (a module imports only from those above it in this list):
-//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`], [`scenario`] -> `cli`
+//! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`], [`scenario`] -> [`tui`] -> `cli`
 //! ([`paths`] beside them).
 
 /// The solver benchmark (`j2lambert bench`): random legs with known solutions, per-method and
@@ -28,6 +28,8 @@ pub mod rng;
 pub mod scenario;
 /// J2-perturbed Lambert solvers (sn, hl) on a common leg / solution / shooting core.
 pub mod solve;
+/// The terminal UI: panes for bodies, legs, results and plots over a background solver.
+pub mod tui;
 
 pub use body::{Body, BodyError};
 pub use nalgebra::{Matrix3, Matrix6, Vector3};

@@ -1,0 +1,1211 @@
+//! The app's state and its update function: every key, worker message and file result goes
+//! through [`App::update`], which changes the state and returns the [`Effect`]s (start a job,
+//! cancel it, open or save a file, quit) for the run loop to carry out. No I/O happens here, so
+//! the whole app can be driven and inspected in tests.
+//!
+//! Results are kept per leg under a stable id, so they follow a leg that is moved; a leg's
+//! revision goes up with each edit, and results of an older revision stay on screen marked
+//! stale until the leg is solved again. A bad edit or a file that fails to open changes
+//! nothing.
+
+use super::event::Event;
+use super::form::EditForm;
+use super::input::TextInput;
+use super::theme::Theme;
+use super::worker::{Job, JobId, SolveItem, TrajectorySet, WorkerMsg, bench_config};
+use crate::bench;
+use crate::body::Body;
+use crate::learn::library::ModelLibrary;
+use crate::scenario::{
+    BodySpec, BranchChoice, Endpoint, LegResult, LegSpec, Loaded, PlannedLeg, Revs, Scenario,
+};
+use crate::solve::{Method, SolveOptions};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The four panes, in Tab order.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pane {
+    Bodies,
+    Legs,
+    Results,
+    Plots,
+}
+
+impl Pane {
+    pub const ALL: [Pane; 4] = [Pane::Bodies, Pane::Legs, Pane::Results, Pane::Plots];
+
+    pub fn title(self) -> &'static str {
+        match self {
+            Pane::Bodies => "Bodies",
+            Pane::Legs => "Legs",
+            Pane::Results => "Results",
+            Pane::Plots => "Plots",
+        }
+    }
+
+    fn index(self) -> usize {
+        Pane::ALL.iter().position(|p| *p == self).unwrap_or(0)
+    }
+}
+
+/// The plot the Plots pane shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PlotKind {
+    /// Terminal miss against iteration, per method (log scale).
+    Residual,
+    /// The arcs in the xy and xz planes.
+    Trajectory,
+    /// Iterations and time against revolution count, from a benchmark run.
+    Bench,
+}
+
+impl PlotKind {
+    pub const ALL: [PlotKind; 3] = [PlotKind::Residual, PlotKind::Trajectory, PlotKind::Bench];
+
+    pub fn title(self) -> &'static str {
+        match self {
+            PlotKind::Residual => "residual",
+            PlotKind::Trajectory => "trajectory",
+            PlotKind::Bench => "benchmark",
+        }
+    }
+}
+
+/// How a message in the status line reads.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Level {
+    Info,
+    Warn,
+    Error,
+}
+
+/// The status line's message.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Notice {
+    pub level: Level,
+    pub text: String,
+}
+
+/// What a text prompt is for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PromptKind {
+    Open,
+    SaveAs,
+}
+
+/// A one-line prompt (a path to open or save to).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Prompt {
+    pub kind: PromptKind,
+    pub input: TextInput,
+}
+
+/// A window over the panes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Popup {
+    /// Every key.
+    Help,
+    /// A path prompt.
+    Prompt(Prompt),
+    /// The leg edit form.
+    Edit(Box<EditForm>),
+    /// An error that needs reading (a file that failed to load or save).
+    Error { title: String, text: String },
+}
+
+/// Where the scenario came from, so that `s` saves to the right place.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Source {
+    /// A file.
+    File(PathBuf),
+    /// A scenario built into the binary (scenarios/<stem>.toml); saving asks for a path.
+    Shipped(String),
+}
+
+/// One leg of the scenario as the app tracks it: a stable id, a revision bumped by each edit,
+/// what the Legs table shows, and its plan or the reason it cannot be solved.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LegSlot {
+    pub id: u64,
+    pub revision: u64,
+    pub name: String,
+    pub summary: LegSummary,
+    pub planned: Result<PlannedLeg, String>,
+}
+
+/// The columns of a leg in the Legs table, as text.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LegSummary {
+    pub departure: String,
+    pub arrival: String,
+    pub tof: String,
+    pub revs: String,
+}
+
+impl LegSummary {
+    /// The table text of a leg definition.
+    pub fn of(spec: &LegSpec) -> LegSummary {
+        let tof = match (&spec.tof, &spec.arrive_epoch) {
+            (Some(t), _) => t.text.clone().unwrap_or_else(|| format!("{} s", t.seconds)),
+            (None, Some(a)) => format!(
+                "→{}",
+                a.text.clone().unwrap_or_else(|| format!("{} s", a.seconds))
+            ),
+            (None, None) => "?".into(),
+        };
+        let revs = match spec.revs {
+            Revs::Count(n) => n.to_string(),
+            Revs::All => format!("0-{}", spec.max_revs.unwrap_or(10)),
+        };
+        let branch = match (spec.revs, spec.branch) {
+            (Revs::Count(0), _) => "",
+            (_, Some(BranchChoice::Left)) => " L",
+            (_, Some(BranchChoice::Right)) => " R",
+            (_, _) => " LR",
+        };
+        LegSummary {
+            departure: endpoint_label(&spec.departure),
+            arrival: endpoint_label(&spec.arrival),
+            tof,
+            revs: format!("{revs}{branch}"),
+        }
+    }
+}
+
+/// A short name of an endpoint: the moon, "previous", "point" or "orbit".
+pub fn endpoint_label(e: &Endpoint) -> String {
+    match e {
+        Endpoint::Previous => "previous".into(),
+        Endpoint::Moon(m) => m.clone(),
+        Endpoint::Position { velocity: None, .. } => "point".into(),
+        Endpoint::Position { .. } => "point+v".into(),
+        Endpoint::Elements(_) => "orbit".into(),
+    }
+}
+
+/// What the app has for one leg: results per method of one revision, and sampled arcs per
+/// variant.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LegResults {
+    pub revision: u64,
+    /// At most one per method, in [`Method::ALL`] order.
+    pub by_method: Vec<LegResult>,
+    pub trajectories: BTreeMap<usize, TrajectorySet>,
+}
+
+impl LegResults {
+    /// The result of `method`, if solved.
+    pub fn get(&self, method: Method) -> Option<&LegResult> {
+        self.by_method.iter().find(|r| r.method == method)
+    }
+}
+
+/// What the worker is doing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Running {
+    pub job: JobId,
+    pub bench: bool,
+    /// [`App::now`] when it started.
+    pub started: Duration,
+    pub done: usize,
+    pub total: usize,
+    pub what: String,
+    pub cancelling: bool,
+}
+
+/// What the run loop must do after an update.
+#[derive(Clone, Debug)]
+pub enum Effect {
+    /// Hand a job to the worker.
+    Start(JobId, Job),
+    /// Cancel the running job.
+    Cancel,
+    /// Load a scenario file and answer with [`Event::Opened`].
+    Open(PathBuf),
+    /// Save this scenario to a file and answer with [`Event::Saved`].
+    Save(PathBuf, Box<Scenario>),
+    /// Leave.
+    Quit,
+}
+
+/// The benchmark the Plots pane runs with `b`: cases per revolution count.
+pub const BENCH_CASES_PER_REV: usize = 3;
+
+/// Smallest terminal the panes are drawn in; below it the UI says so.
+pub const MIN_WIDTH: u16 = 60;
+pub const MIN_HEIGHT: u16 = 20;
+
+/// The whole state of the TUI.
+pub struct App {
+    pub theme: Theme,
+    pub library: Arc<ModelLibrary>,
+    /// Every built-in body, then bodies only a model knows, with their model entry.
+    pub bodies: Vec<(Body, Option<usize>)>,
+    pub scenario: Scenario,
+    pub source: Source,
+    /// Where a shipped scenario is saved by default (the user scenario directory).
+    pub user_scenario_dir: Option<PathBuf>,
+    /// Edited since it was loaded or saved.
+    pub dirty: bool,
+    /// The scenario's body (None when it does not resolve).
+    pub body: Option<Body>,
+    /// A scenario-wide problem (bad body, bad solver settings): no leg can be planned.
+    pub scenario_issue: Option<String>,
+    /// Problems found when the scenario was loaded (legs that did not parse).
+    pub load_issues: Vec<String>,
+    pub solve_opts: SolveOptions,
+    /// One per `scenario.legs`, in order.
+    pub legs: Vec<LegSlot>,
+    pub results: BTreeMap<u64, LegResults>,
+    pub bench_rows: Vec<bench::Row>,
+    pub focus: Pane,
+    /// The pane of each column in the two-column layout: the last focused of Bodies / Legs,
+    /// and of Results / Plots.
+    pub left_pane: Pane,
+    pub right_pane: Pane,
+    pub body_sel: usize,
+    pub leg_sel: usize,
+    /// Selected method row of the Results table.
+    pub method_sel: usize,
+    /// Selected variant (revs x branch) of the selected leg.
+    pub variant_sel: usize,
+    pub plot: PlotKind,
+    pub popup: Option<Popup>,
+    pub notice: Option<Notice>,
+    pub running: Option<Running>,
+    /// Time since start, set by the run loop before each update (tests set it themselves).
+    pub now: Duration,
+    /// Ticks seen (the spinner's frame).
+    pub ticks: u64,
+    /// Terminal size (columns, rows) at the last draw.
+    pub size: (u16, u16),
+    /// A key pressed once that must be pressed again to act (q with unsaved changes, x).
+    armed: Option<char>,
+    next_job: JobId,
+    next_leg_id: u64,
+    pub should_quit: bool,
+}
+
+fn body_rows(library: &ModelLibrary) -> Vec<(Body, Option<usize>)> {
+    let mut rows: Vec<(Body, Option<usize>)> = Body::all_builtin()
+        .into_iter()
+        .map(|b| {
+            let entry = library.entries.iter().position(|e| e.name == b.name);
+            (b, entry)
+        })
+        .collect();
+    for (k, e) in library.entries.iter().enumerate() {
+        if !rows.iter().any(|(b, _)| b.name == e.name) {
+            let mut b = e.guess.body.clone();
+            b.name = e.name.clone();
+            rows.push((b, Some(k)));
+        }
+    }
+    rows
+}
+
+impl App {
+    /// The app on `loaded` (from `source`), no results yet.
+    pub fn new(library: Arc<ModelLibrary>, theme: Theme, loaded: Loaded, source: Source) -> App {
+        let bodies = body_rows(&library);
+        let mut app = App {
+            theme,
+            library,
+            bodies,
+            scenario: loaded.scenario.clone(),
+            source: source.clone(),
+            user_scenario_dir: None,
+            dirty: false,
+            body: None,
+            scenario_issue: None,
+            load_issues: Vec::new(),
+            solve_opts: SolveOptions::default(),
+            legs: Vec::new(),
+            results: BTreeMap::new(),
+            bench_rows: Vec::new(),
+            focus: Pane::Legs,
+            left_pane: Pane::Legs,
+            right_pane: Pane::Results,
+            body_sel: 0,
+            leg_sel: 0,
+            method_sel: 0,
+            variant_sel: 0,
+            plot: PlotKind::Residual,
+            popup: None,
+            notice: None,
+            running: None,
+            now: Duration::ZERO,
+            ticks: 0,
+            size: (80, 24),
+            armed: None,
+            next_job: 1,
+            next_leg_id: 1,
+            should_quit: false,
+        };
+        app.load(loaded, source);
+        app
+    }
+
+    /// Replaces the scenario with `loaded` (new leg ids, no results).
+    pub fn load(&mut self, loaded: Loaded, source: Source) {
+        self.load_issues = loaded.issues.iter().map(|i| i.to_string()).collect();
+        self.scenario = loaded.scenario;
+        self.source = source;
+        self.dirty = false;
+        self.results.clear();
+        self.legs.clear();
+        self.leg_sel = 0;
+        self.variant_sel = 0;
+        self.replan();
+        if let Some(b) = &self.body
+            && let Some(k) = self.bodies.iter().position(|(x, _)| x.name == b.name)
+        {
+            self.body_sel = k;
+        }
+    }
+
+    /// Plans the scenario again after a change, keeping each leg's id and revision (the
+    /// caller has already moved or bumped them).
+    fn replan(&mut self) {
+        let ids: Vec<(u64, u64)> = (0..self.scenario.legs.len())
+            .map(|k| match self.legs.get(k) {
+                Some(s) => (s.id, s.revision),
+                None => {
+                    let id = self.next_leg_id;
+                    self.next_leg_id += 1;
+                    (id, 0)
+                }
+            })
+            .collect();
+        let (planned, body, opts, issue): (Vec<Result<PlannedLeg, String>>, _, _, _) =
+            match self.scenario.plan() {
+                Ok(plan) => (
+                    plan.legs
+                        .into_iter()
+                        .map(|l| l.map_err(|i| i.to_string()))
+                        .collect(),
+                    Some(plan.body),
+                    plan.options,
+                    None,
+                ),
+                Err(issue) => {
+                    let text = issue.to_string();
+                    (
+                        self.scenario
+                            .legs
+                            .iter()
+                            .map(|_| Err(format!("the scenario has a problem: {text}")))
+                            .collect(),
+                        self.scenario.resolve_body().ok(),
+                        SolveOptions::default(),
+                        Some(text),
+                    )
+                }
+            };
+        self.body = body;
+        self.solve_opts = opts;
+        self.scenario_issue = issue;
+        self.legs = self
+            .scenario
+            .legs
+            .iter()
+            .zip(planned)
+            .zip(ids)
+            .map(|((spec, planned), (id, revision))| LegSlot {
+                id,
+                revision,
+                name: spec.name.clone(),
+                summary: LegSummary::of(spec),
+                planned,
+            })
+            .collect();
+        let live: Vec<u64> = self.legs.iter().map(|l| l.id).collect();
+        self.results.retain(|id, _| live.contains(id));
+        self.leg_sel = self.leg_sel.min(self.legs.len().saturating_sub(1));
+        self.variant_sel = self.variant_sel.min(self.variant_count().saturating_sub(1));
+    }
+
+    // ---- queries the UI uses ------------------------------------------------------------
+
+    /// The selected leg.
+    pub fn selected_leg(&self) -> Option<&LegSlot> {
+        self.legs.get(self.leg_sel)
+    }
+
+    /// The results of the selected leg.
+    pub fn selected_results(&self) -> Option<&LegResults> {
+        self.selected_leg().and_then(|l| self.results.get(&l.id))
+    }
+
+    /// Whether a leg's results are of an older definition.
+    pub fn is_stale(&self, slot: &LegSlot) -> bool {
+        self.results
+            .get(&slot.id)
+            .is_some_and(|r| r.revision != slot.revision)
+    }
+
+    /// The number of variants of the selected leg (from its results, else its plan).
+    pub fn variant_count(&self) -> usize {
+        let Some(slot) = self.selected_leg() else {
+            return 0;
+        };
+        let solved = self
+            .results
+            .get(&slot.id)
+            .and_then(|r| r.by_method.first())
+            .map_or(0, |r| r.variants.len());
+        if solved > 0 {
+            return solved;
+        }
+        slot.planned.as_ref().map_or(0, |p| p.variants.len())
+    }
+
+    /// The methods the Results table lists and every solve runs.
+    pub fn methods(&self) -> &'static [Method] {
+        Method::ALL
+    }
+
+    /// The spinner's current frame.
+    pub fn spinner(&self) -> &'static str {
+        const FRAMES: [&str; 10] = ["⠋", "⠙", "⠹", "⠸", "⠼", "⠴", "⠦", "⠧", "⠇", "⠏"];
+        FRAMES[(self.ticks % FRAMES.len() as u64) as usize]
+    }
+
+    /// Seconds the running job has taken so far.
+    pub fn elapsed_s(&self) -> Option<f64> {
+        self.running
+            .as_ref()
+            .map(|r| self.now.saturating_sub(r.started).as_secs_f64())
+    }
+
+    /// Where the scenario is from, for the header.
+    pub fn origin_label(&self) -> String {
+        match &self.source {
+            Source::File(p) => p.display().to_string(),
+            Source::Shipped(stem) => format!("built-in {stem}"),
+        }
+    }
+
+    /// Moves the focus (and the column that shows the pane).
+    pub fn set_focus(&mut self, pane: Pane) {
+        self.focus = pane;
+        match pane {
+            Pane::Bodies | Pane::Legs => self.left_pane = pane,
+            Pane::Results | Pane::Plots => self.right_pane = pane,
+        }
+    }
+
+    // ---- update ------------------------------------------------------------------------
+
+    pub(super) fn notify(&mut self, level: Level, text: impl Into<String>) {
+        self.notice = Some(Notice {
+            level,
+            text: text.into(),
+        });
+    }
+
+    fn info(&mut self, text: impl Into<String>) {
+        self.notify(Level::Info, text);
+    }
+
+    fn warn(&mut self, text: impl Into<String>) {
+        self.notify(Level::Warn, text);
+    }
+
+    fn error(&mut self, text: impl Into<String>) {
+        self.notify(Level::Error, text);
+    }
+
+    /// Applies one event; returns what the run loop must do.
+    pub fn update(&mut self, event: Event) -> Vec<Effect> {
+        match event {
+            Event::Tick => {
+                self.ticks = self.ticks.wrapping_add(1);
+                Vec::new()
+            }
+            Event::Resize(w, h) => {
+                self.size = (w, h);
+                Vec::new()
+            }
+            Event::Worker(msg) => {
+                self.on_worker(msg);
+                Vec::new()
+            }
+            Event::Paste(text) => {
+                match &mut self.popup {
+                    Some(Popup::Prompt(p)) => p.input.insert_str(&text),
+                    Some(Popup::Edit(f)) => f.paste(&text),
+                    _ => {}
+                }
+                Vec::new()
+            }
+            Event::Opened(path, result) => {
+                self.on_opened(path, result);
+                Vec::new()
+            }
+            Event::Saved(path, result) => {
+                match result {
+                    Ok(()) => {
+                        self.dirty = false;
+                        self.info(format!("saved {}", path.display()));
+                        self.source = Source::File(path);
+                    }
+                    Err(e) => {
+                        self.popup = Some(Popup::Error {
+                            title: format!("Cannot save {}", path.display()),
+                            text: e,
+                        });
+                    }
+                }
+                Vec::new()
+            }
+            Event::Key(key) => self.on_key(key),
+        }
+    }
+
+    fn on_opened(&mut self, path: PathBuf, result: Result<Box<Loaded>, String>) {
+        match result {
+            Ok(loaded) => {
+                // Results of a job still running belong to legs that no longer exist and are
+                // dropped when they arrive.
+                let n = loaded.issues.len();
+                self.load(*loaded, Source::File(path.clone()));
+                if n > 0 {
+                    self.warn(format!(
+                        "opened {} with {n} problem(s): see the Legs pane",
+                        path.display()
+                    ));
+                } else {
+                    self.info(format!("opened {}", path.display()));
+                }
+                self.set_focus(Pane::Legs);
+            }
+            Err(e) => {
+                self.popup = Some(Popup::Error {
+                    title: format!("Cannot open {}", path.display()),
+                    text: e,
+                });
+            }
+        }
+    }
+
+    fn on_worker(&mut self, msg: WorkerMsg) {
+        let current = self.running.as_ref().map(|r| r.job);
+        match msg {
+            WorkerMsg::Progress {
+                job,
+                done,
+                total,
+                what,
+            } => {
+                if let Some(r) = self.running.as_mut().filter(|r| r.job == job) {
+                    r.done = done;
+                    r.total = total;
+                    r.what = what;
+                }
+            }
+            WorkerMsg::LegMethod {
+                leg_id,
+                revision,
+                result,
+                ..
+            } => {
+                if !self.legs.iter().any(|l| l.id == leg_id) {
+                    return; // deleted, or another scenario opened, while it was solved
+                }
+                let entry = self.results.entry(leg_id).or_default();
+                if entry.revision != revision || entry.by_method.is_empty() {
+                    *entry = LegResults {
+                        revision,
+                        ..LegResults::default()
+                    };
+                }
+                entry.by_method.retain(|r| r.method != result.method);
+                entry.by_method.push(result);
+                entry
+                    .by_method
+                    .sort_by_key(|r| Method::ALL.iter().position(|m| *m == r.method));
+                self.variant_sel = self.variant_sel.min(self.variant_count().saturating_sub(1));
+            }
+            WorkerMsg::Trajectory {
+                leg_id,
+                revision,
+                variant,
+                set,
+                ..
+            } => {
+                if let Some(entry) = self.results.get_mut(&leg_id)
+                    && entry.revision == revision
+                {
+                    entry.trajectories.insert(variant, set);
+                }
+            }
+            WorkerMsg::BenchRows { rows, .. } => {
+                for row in rows {
+                    self.bench_rows
+                        .retain(|r| !(r.revs == row.revs && r.method == row.method));
+                    self.bench_rows.push(row);
+                }
+                self.bench_rows.sort_by_key(|r| {
+                    (
+                        r.revs,
+                        Method::ALL.iter().position(|m| *m == r.method).unwrap_or(0),
+                    )
+                });
+            }
+            WorkerMsg::Finished {
+                job,
+                cancelled,
+                seconds,
+            } => {
+                if current == Some(job) {
+                    let r = self.running.take().expect("running");
+                    let what = if r.bench { "benchmark" } else { "solve" };
+                    if cancelled {
+                        self.warn(format!(
+                            "{what} cancelled after {seconds:.1} s; the {} of {} steps done are kept",
+                            r.done, r.total
+                        ));
+                    } else {
+                        self.info(format!("{what} done in {seconds:.2} s"));
+                    }
+                }
+            }
+        }
+    }
+
+    fn on_key(&mut self, key: KeyEvent) -> Vec<Effect> {
+        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
+        if ctrl && key.code == KeyCode::Char('c') {
+            self.should_quit = true;
+            return vec![Effect::Cancel, Effect::Quit];
+        }
+        if let Some(popup) = self.popup.take() {
+            return self.on_popup_key(popup, key);
+        }
+        let armed = self.armed.take();
+        match key.code {
+            KeyCode::Char('q') => {
+                if self.dirty && armed != Some('q') {
+                    self.armed = Some('q');
+                    self.warn("unsaved changes: press q again to quit without saving, s to save");
+                    return Vec::new();
+                }
+                self.should_quit = true;
+                vec![Effect::Cancel, Effect::Quit]
+            }
+            KeyCode::Char('?') => {
+                self.popup = Some(Popup::Help);
+                Vec::new()
+            }
+            KeyCode::Esc => {
+                if let Some(r) = &mut self.running {
+                    r.cancelling = true;
+                    self.info("cancelling…");
+                    vec![Effect::Cancel]
+                } else {
+                    self.notice = None;
+                    Vec::new()
+                }
+            }
+            KeyCode::Tab => {
+                self.set_focus(Pane::ALL[(self.focus.index() + 1) % 4]);
+                Vec::new()
+            }
+            KeyCode::BackTab => {
+                self.set_focus(Pane::ALL[(self.focus.index() + 3) % 4]);
+                Vec::new()
+            }
+            KeyCode::Char(c @ '1'..='4') => {
+                self.set_focus(Pane::ALL[c as usize - '1' as usize]);
+                Vec::new()
+            }
+            KeyCode::Char('r') => self.solve_selected(),
+            KeyCode::Char('R') => self.solve_tour(),
+            KeyCode::Char('b') => self.start_bench(),
+            KeyCode::Char('o') => {
+                let dir = match &self.source {
+                    Source::File(p) => p
+                        .parent()
+                        .map(|d| d.display().to_string())
+                        .filter(|s| !s.is_empty())
+                        .map(|s| s + "/")
+                        .unwrap_or_default(),
+                    Source::Shipped(_) => String::new(),
+                };
+                self.popup = Some(Popup::Prompt(Prompt {
+                    kind: PromptKind::Open,
+                    input: TextInput::new(dir),
+                }));
+                Vec::new()
+            }
+            KeyCode::Char('s') => match &self.source {
+                Source::File(p) => vec![Effect::Save(p.clone(), Box::new(self.scenario.clone()))],
+                Source::Shipped(_) => {
+                    self.save_as_prompt();
+                    Vec::new()
+                }
+            },
+            KeyCode::Char('S') => {
+                self.save_as_prompt();
+                Vec::new()
+            }
+            _ => self.on_pane_key(key, armed),
+        }
+    }
+
+    fn save_as_prompt(&mut self) {
+        let default = match &self.source {
+            Source::File(p) => p.display().to_string(),
+            Source::Shipped(stem) => match &self.user_scenario_dir {
+                Some(d) => d.join(format!("{stem}.toml")).display().to_string(),
+                None => format!("{stem}.toml"),
+            },
+        };
+        self.popup = Some(Popup::Prompt(Prompt {
+            kind: PromptKind::SaveAs,
+            input: TextInput::new(default),
+        }));
+    }
+
+    fn on_popup_key(&mut self, popup: Popup, key: KeyEvent) -> Vec<Effect> {
+        match popup {
+            Popup::Help => {
+                if !matches!(
+                    key.code,
+                    KeyCode::Esc | KeyCode::Char('?') | KeyCode::Char('q') | KeyCode::Enter
+                ) {
+                    self.popup = Some(Popup::Help);
+                }
+                Vec::new()
+            }
+            Popup::Error { .. } => Vec::new(),
+            Popup::Prompt(mut p) => match key.code {
+                KeyCode::Esc => Vec::new(),
+                KeyCode::Enter => {
+                    let text = p.input.text.trim().to_string();
+                    if text.is_empty() {
+                        self.popup = Some(Popup::Prompt(p));
+                        return Vec::new();
+                    }
+                    let path = PathBuf::from(text);
+                    match p.kind {
+                        PromptKind::Open => vec![Effect::Open(path)],
+                        PromptKind::SaveAs => {
+                            vec![Effect::Save(path, Box::new(self.scenario.clone()))]
+                        }
+                    }
+                }
+                _ => {
+                    p.input.handle(&key);
+                    self.popup = Some(Popup::Prompt(p));
+                    Vec::new()
+                }
+            },
+            Popup::Edit(mut form) => {
+                let index = self
+                    .legs
+                    .iter()
+                    .position(|l| l.id == form.leg_id)
+                    .unwrap_or(usize::MAX);
+                match form.handle(&key, &self.scenario, index) {
+                    super::form::Outcome::Continue => self.popup = Some(Popup::Edit(form)),
+                    super::form::Outcome::Discard => self.info("edit discarded"),
+                    super::form::Outcome::Apply(spec) => self.apply_edit(form.leg_id, *spec),
+                }
+                Vec::new()
+            }
+        }
+    }
+
+    fn apply_edit(&mut self, leg_id: u64, spec: LegSpec) {
+        let Some(k) = self.legs.iter().position(|l| l.id == leg_id) else {
+            self.error("the leg was deleted while it was edited; edit discarded");
+            return;
+        };
+        if self.scenario.legs[k] == spec {
+            self.info("no change");
+            return;
+        }
+        let name = spec.name.clone();
+        self.scenario.legs[k] = spec;
+        self.bump_from(k);
+        self.dirty = true;
+        self.replan();
+        match &self.legs[k].planned {
+            Ok(_) => self.info(format!("leg '{name}' updated: r solves it")),
+            Err(e) => {
+                let e = e.clone();
+                self.warn(format!("leg '{name}' updated but cannot be solved: {e}"));
+            }
+        }
+    }
+
+    /// Bumps the revision of leg `k` and of the legs after it that depart from the previous
+    /// arrival (their departure moves with it).
+    fn bump_from(&mut self, k: usize) {
+        if let Some(s) = self.legs.get_mut(k) {
+            s.revision += 1;
+        }
+        for j in k + 1..self.legs.len() {
+            if self.scenario.legs[j].departure != Endpoint::Previous
+                && self.scenario.legs[j].depart_epoch.is_some()
+            {
+                break;
+            }
+            self.legs[j].revision += 1;
+        }
+    }
+
+    fn on_pane_key(&mut self, key: KeyEvent, armed: Option<char>) -> Vec<Effect> {
+        let up = matches!(key.code, KeyCode::Up | KeyCode::Char('k'));
+        let down = matches!(key.code, KeyCode::Down | KeyCode::Char('j'));
+        let left = matches!(key.code, KeyCode::Left | KeyCode::Char('h'));
+        let right = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
+        let step = |sel: usize, n: usize| -> usize {
+            if n == 0 {
+                0
+            } else if up {
+                sel.saturating_sub(1)
+            } else if down {
+                (sel + 1).min(n - 1)
+            } else {
+                sel.min(n - 1)
+            }
+        };
+        match self.focus {
+            Pane::Bodies => {
+                if key.code == KeyCode::Enter {
+                    self.pick_body();
+                } else {
+                    self.body_sel = step(self.body_sel, self.bodies.len());
+                }
+            }
+            Pane::Legs => match key.code {
+                KeyCode::Enter => self.open_form(),
+                KeyCode::Char('a') => self.add_leg(),
+                KeyCode::Char('d') => self.duplicate_leg(),
+                KeyCode::Char('x') | KeyCode::Delete => self.delete_leg(armed == Some('x')),
+                KeyCode::Char('K') => self.move_leg(true),
+                KeyCode::Char('J') => self.move_leg(false),
+                KeyCode::Up if key.modifiers.contains(KeyModifiers::SHIFT) => self.move_leg(true),
+                KeyCode::Down if key.modifiers.contains(KeyModifiers::SHIFT) => {
+                    self.move_leg(false)
+                }
+                _ => {
+                    let before = self.leg_sel;
+                    self.leg_sel = step(self.leg_sel, self.legs.len());
+                    if before != self.leg_sel {
+                        self.variant_sel = 0;
+                    }
+                    if left || right {
+                        self.step_variant(right);
+                    }
+                }
+            },
+            Pane::Results => {
+                self.method_sel = step(self.method_sel, self.methods().len());
+                if left || right {
+                    self.step_variant(right);
+                }
+            }
+            Pane::Plots => {
+                if left || right || key.code == KeyCode::Char('p') {
+                    let k = PlotKind::ALL
+                        .iter()
+                        .position(|p| *p == self.plot)
+                        .unwrap_or(0);
+                    let k = if left { k + 2 } else { k + 1 };
+                    self.plot = PlotKind::ALL[k % 3];
+                } else if up || down {
+                    self.step_variant(down);
+                }
+            }
+        }
+        Vec::new()
+    }
+
+    fn step_variant(&mut self, forward: bool) {
+        let n = self.variant_count();
+        if n == 0 {
+            self.variant_sel = 0;
+        } else if forward {
+            self.variant_sel = (self.variant_sel + 1) % n;
+        } else {
+            self.variant_sel = (self.variant_sel + n - 1) % n;
+        }
+    }
+
+    // ---- legs and body ------------------------------------------------------------------
+
+    fn open_form(&mut self) {
+        let Some(slot) = self.legs.get(self.leg_sel) else {
+            self.warn("no leg to edit: a adds one");
+            return;
+        };
+        let spec = &self.scenario.legs[self.leg_sel];
+        self.popup = Some(Popup::Edit(Box::new(EditForm::new(slot.id, spec))));
+    }
+
+    fn insert_leg(&mut self, at: usize, spec: LegSpec) {
+        let id = self.next_leg_id;
+        self.next_leg_id += 1;
+        self.scenario.legs.insert(at, spec);
+        self.legs.insert(
+            at,
+            LegSlot {
+                id,
+                revision: 0,
+                name: String::new(),
+                summary: LegSummary::default(),
+                planned: Err(String::new()),
+            },
+        );
+        self.bump_from(at + 1);
+        self.leg_sel = at;
+        self.variant_sel = 0;
+        self.dirty = true;
+        self.replan();
+    }
+
+    fn unique_name(&self, base: &str) -> String {
+        let taken = |n: &str| self.scenario.legs.iter().any(|l| l.name == n);
+        if !taken(base) {
+            return base.to_string();
+        }
+        (2..)
+            .map(|k| format!("{base} ({k})"))
+            .find(|n| !taken(n))
+            .expect("a free name")
+    }
+
+    fn add_leg(&mut self) {
+        let body = self
+            .body
+            .clone()
+            .unwrap_or_else(|| Body::builtin("jupiter").expect("built-in"));
+        let name = self.unique_name("new leg");
+        let at = if self.legs.is_empty() {
+            0
+        } else {
+            self.leg_sel + 1
+        };
+        self.insert_leg(at, LegSpec::example(&name, &body));
+        self.info(format!("added '{name}': Enter edits it"));
+    }
+
+    fn duplicate_leg(&mut self) {
+        let Some(spec) = self.scenario.legs.get(self.leg_sel).cloned() else {
+            self.warn("no leg to duplicate");
+            return;
+        };
+        let mut copy = spec;
+        copy.name = self.unique_name(&format!("{} copy", copy.name));
+        let name = copy.name.clone();
+        self.insert_leg(self.leg_sel + 1, copy);
+        self.info(format!("duplicated as '{name}'"));
+    }
+
+    fn delete_leg(&mut self, confirmed: bool) {
+        let Some(slot) = self.legs.get(self.leg_sel) else {
+            self.warn("no leg to delete");
+            return;
+        };
+        if !confirmed {
+            self.armed = Some('x');
+            let solved = if self.results.contains_key(&slot.id) {
+                " and its results"
+            } else {
+                ""
+            };
+            let text = format!("press x again to delete leg '{}'{solved}", slot.name);
+            self.warn(text);
+            return;
+        }
+        let k = self.leg_sel;
+        let name = slot.name.clone();
+        self.scenario.legs.remove(k);
+        self.legs.remove(k);
+        self.bump_from(k);
+        self.dirty = true;
+        self.variant_sel = 0;
+        self.replan();
+        self.info(format!("deleted '{name}'"));
+    }
+
+    fn move_leg(&mut self, up: bool) {
+        let k = self.leg_sel;
+        let j = if up {
+            match k.checked_sub(1) {
+                Some(j) => j,
+                None => return,
+            }
+        } else if k + 1 < self.legs.len() {
+            k + 1
+        } else {
+            return;
+        };
+        self.scenario.legs.swap(k, j);
+        self.legs.swap(k, j);
+        let lo = k.min(j);
+        self.bump_from(lo);
+        self.bump_from(lo + 1);
+        self.leg_sel = j;
+        self.dirty = true;
+        self.replan();
+    }
+
+    fn pick_body(&mut self) {
+        let Some((b, _)) = self.bodies.get(self.body_sel).cloned() else {
+            return;
+        };
+        if self.body.as_ref().is_some_and(|x| x.name == b.name) {
+            self.info(format!("{} is already the scenario's body", b.name));
+            return;
+        }
+        self.scenario.body = if Body::builtin(&b.name).is_ok() {
+            BodySpec::Named(b.name.clone())
+        } else {
+            BodySpec::Custom(crate::scenario::format::CustomBody {
+                name: b.name.clone(),
+                mu: b.mu_km3_s2,
+                radius: b.radius_km,
+                j2: b.j2,
+            })
+        };
+        for s in &mut self.legs {
+            s.revision += 1;
+        }
+        self.dirty = true;
+        self.bench_rows.clear();
+        self.replan();
+        let bad = self.legs.iter().filter(|l| l.planned.is_err()).count();
+        if bad > 0 {
+            self.warn(format!(
+                "body is now {}; {bad} leg(s) do not fit it (see Legs)",
+                b.name
+            ));
+        } else {
+            self.info(format!("body is now {}", b.name));
+        }
+    }
+
+    // ---- jobs ---------------------------------------------------------------------------
+
+    fn busy(&mut self) -> bool {
+        if self.running.is_some() {
+            self.warn("a job is running: wait for it or press Esc to cancel it");
+            true
+        } else {
+            false
+        }
+    }
+
+    fn item(&self, k: usize) -> Option<SolveItem> {
+        let slot = &self.legs[k];
+        let planned = slot.planned.as_ref().ok()?.clone();
+        let previous = k
+            .checked_sub(1)
+            .and_then(|p| {
+                self.results
+                    .get(&self.legs[p].id)
+                    .filter(|r| r.revision == self.legs[p].revision)
+            })
+            .map(|r| r.by_method.clone())
+            .unwrap_or_default();
+        Some(SolveItem {
+            leg_id: slot.id,
+            revision: slot.revision,
+            planned,
+            previous,
+        })
+    }
+
+    fn start(&mut self, job: Job, bench: bool, what: String) -> Vec<Effect> {
+        let id = self.next_job;
+        self.next_job += 1;
+        self.running = Some(Running {
+            job: id,
+            bench,
+            started: self.now,
+            done: 0,
+            total: job.steps(),
+            what,
+            cancelling: false,
+        });
+        vec![Effect::Start(id, job)]
+    }
+
+    fn solve_selected(&mut self) -> Vec<Effect> {
+        if self.busy() {
+            return Vec::new();
+        }
+        let Some(slot) = self.legs.get(self.leg_sel) else {
+            self.warn("no leg to solve");
+            return Vec::new();
+        };
+        if let Err(e) = &slot.planned {
+            let text = format!("leg '{}' cannot be solved: {e}", slot.name);
+            self.error(text);
+            return Vec::new();
+        }
+        let name = slot.name.clone();
+        let item = self.item(self.leg_sel).expect("planned");
+        let job = Job::Solve {
+            items: vec![item],
+            methods: self.methods().to_vec(),
+            opts: self.solve_opts,
+        };
+        self.notice = None;
+        self.start(job, false, format!("solving {name}"))
+    }
+
+    fn solve_tour(&mut self) -> Vec<Effect> {
+        if self.busy() {
+            return Vec::new();
+        }
+        let items: Vec<SolveItem> = (0..self.legs.len()).filter_map(|k| self.item(k)).collect();
+        let skipped = self.legs.len() - items.len();
+        if items.is_empty() {
+            self.error("no leg of this scenario can be solved (see the Legs pane)");
+            return Vec::new();
+        }
+        let job = Job::Solve {
+            items,
+            methods: self.methods().to_vec(),
+            opts: self.solve_opts,
+        };
+        self.notice = None;
+        let effects = self.start(job, false, "solving the tour".into());
+        if skipped > 0 {
+            self.warn(format!(
+                "solving the tour; {skipped} leg(s) with errors skipped"
+            ));
+        }
+        effects
+    }
+
+    fn start_bench(&mut self) -> Vec<Effect> {
+        if self.busy() {
+            return Vec::new();
+        }
+        let Some(body) = self.body.clone() else {
+            self.error("the scenario has no usable body to benchmark");
+            return Vec::new();
+        };
+        self.bench_rows.clear();
+        self.plot = PlotKind::Bench;
+        self.right_pane = Pane::Plots;
+        let config = bench_config(&body, &self.library, BENCH_CASES_PER_REV);
+        self.notice = None;
+        self.start(
+            Job::Bench { config },
+            true,
+            format!("benchmark on {}", body.name),
+        )
+    }
+}

@@ -1,0 +1,85 @@
+//! Everything the app reacts to, on one channel: key presses and resizes from the input thread,
+//! results from the worker, and ticks that animate the spinner; plus the results of file
+//! operations, which the run loop feeds back directly.
+
+use super::worker::WorkerMsg;
+use crate::scenario::Loaded;
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use std::path::PathBuf;
+use std::sync::mpsc::Sender;
+use std::time::Duration;
+
+/// One event for [`super::app::App::update`].
+#[derive(Debug)]
+pub enum Event {
+    /// A key press.
+    Key(KeyEvent),
+    /// Pasted text (bracketed paste), typed into the field being edited.
+    Paste(String),
+    /// The terminal's new size (columns, rows).
+    Resize(u16, u16),
+    /// Animation tick.
+    Tick,
+    /// A message from the solver worker.
+    Worker(WorkerMsg),
+    /// The result of opening a scenario file (the error as text).
+    Opened(PathBuf, Result<Box<Loaded>, String>),
+    /// The result of saving the scenario.
+    Saved(PathBuf, Result<(), String>),
+}
+
+impl Event {
+    /// A plain key press.
+    pub fn key(code: KeyCode) -> Event {
+        Event::Key(KeyEvent::new(code, KeyModifiers::NONE))
+    }
+
+    /// A character key press (shifted characters come as their upper-case letter).
+    pub fn char(c: char) -> Event {
+        Event::key(KeyCode::Char(c))
+    }
+
+    /// Ctrl + a character.
+    pub fn ctrl(c: char) -> Event {
+        Event::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL))
+    }
+}
+
+/// How often ticks come.
+pub const TICK: Duration = Duration::from_millis(120);
+
+/// Starts the input thread (blocking crossterm reads) and the tick thread, both sending to
+/// `tx`. They end when the receiver is dropped (the next send fails).
+pub fn spawn_input_and_ticks(tx: Sender<Event>) {
+    let input_tx = tx.clone();
+    std::thread::Builder::new()
+        .name("tui-input".into())
+        .spawn(move || {
+            loop {
+                let ev = match crossterm::event::read() {
+                    Ok(crossterm::event::Event::Key(k)) if k.kind != KeyEventKind::Release => {
+                        Event::Key(k)
+                    }
+                    Ok(crossterm::event::Event::Resize(w, h)) => Event::Resize(w, h),
+                    Ok(crossterm::event::Event::Paste(s)) => Event::Paste(s),
+                    Ok(_) => continue,
+                    Err(_) => break,
+                };
+                if input_tx.send(ev).is_err() {
+                    break;
+                }
+            }
+        })
+        .expect("spawn the input thread");
+    std::thread::Builder::new()
+        .name("tui-tick".into())
+        .spawn(move || {
+            loop {
+                std::thread::sleep(TICK);
+                if tx.send(Event::Tick).is_err() {
+                    break;
+                }
+            }
+        })
+        .expect("spawn the tick thread");
+}

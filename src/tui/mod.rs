@@ -1,0 +1,251 @@
+//! The terminal UI (`j2lambert`, `j2lambert tui [FILE]`): pick bodies and legs, solve in the
+//! background, compare the methods at a glance.
+//!
+//! - [`app`]: the state and its update function (no I/O; returns [`app::Effect`]s);
+//! - [`event`]: keys, resizes, ticks and worker messages on one channel;
+//! - [`worker`]: the solver thread, with a cancel flag;
+//! - [`ui`]: rendering, one file per pane or popup; [`theme`]: every style;
+//! - [`terminal`]: raw mode and the alternate screen, restored on exit, error and panic;
+//! - this file: the run loop, generic over the backend and the event source so tests drive
+//!   it headless, and [`capture`] for a text screenshot.
+//!
+//! Nothing here is physics: solving, trajectory sampling and the benchmark are library calls
+//! made by the worker.
+
+pub mod app;
+pub mod event;
+pub mod form;
+pub mod input;
+pub mod terminal;
+pub mod theme;
+pub mod ui;
+pub mod worker;
+
+use crate::learn::library::ModelLibrary;
+use crate::scenario::{Loaded, Scenario};
+use app::{App, Effect, Source};
+use event::Event;
+use ratatui::Terminal;
+use ratatui::backend::{Backend, CrosstermBackend, TestBackend};
+use std::path::Path;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::sync::mpsc::{Receiver, channel};
+use std::time::{Duration, Instant};
+use theme::Theme;
+use worker::Worker;
+
+/// Where the run loop gets its next event.
+pub trait EventSource {
+    /// The next event, or None to stop. `app` is the state after the previous event (a
+    /// scripted source can wait for a condition on it).
+    fn next_event(&mut self, app: &App) -> Option<Event>;
+}
+
+impl EventSource for Receiver<Event> {
+    fn next_event(&mut self, _app: &App) -> Option<Event> {
+        self.recv().ok()
+    }
+}
+
+/// A backend that can be told the terminal's new size (the real one finds out by itself).
+pub trait Resize {
+    fn resize_to(&mut self, width: u16, height: u16);
+}
+
+impl<W: std::io::Write> Resize for CrosstermBackend<W> {
+    fn resize_to(&mut self, _width: u16, _height: u16) {}
+}
+
+impl Resize for TestBackend {
+    fn resize_to(&mut self, width: u16, height: u16) {
+        self.resize(width, height);
+    }
+}
+
+/// Carries out effects that touch the world: the worker, files.
+pub struct Runner<'a> {
+    pub worker: &'a mut Worker,
+}
+
+impl Runner<'_> {
+    /// Runs `effects`, feeding what they produce (file results) back into `app`.
+    pub fn apply(&mut self, app: &mut App, effects: Vec<Effect>) {
+        let mut queue = std::collections::VecDeque::from(effects);
+        while let Some(e) = queue.pop_front() {
+            let follow = match e {
+                Effect::Start(id, job) => {
+                    self.worker.submit(id, job);
+                    continue;
+                }
+                Effect::Cancel => {
+                    self.worker.cancel();
+                    continue;
+                }
+                Effect::Quit => continue,
+                Effect::Open(path) => {
+                    let result = Scenario::load(&path)
+                        .map(Box::new)
+                        .map_err(|e| e.to_string());
+                    Event::Opened(path, result)
+                }
+                Effect::Save(path, scenario) => {
+                    let result = save(&path, &scenario);
+                    Event::Saved(path, result)
+                }
+            };
+            queue.extend(app.update(follow));
+        }
+    }
+}
+
+/// Saves atomically, creating the directory (e.g. the user scenario directory) if needed.
+fn save(path: &Path, scenario: &Scenario) -> Result<(), String> {
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)
+            .map_err(|e| format!("cannot create directory {}: {e}", dir.display()))?;
+    }
+    scenario.save(path).map_err(|e| e.to_string())
+}
+
+/// Draws, then handles events until the app quits or the source ends.
+pub fn run_loop<B>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    events: &mut dyn EventSource,
+    runner: &mut Runner,
+    clock: &dyn Fn() -> Duration,
+) -> anyhow::Result<()>
+where
+    B: Backend + Resize,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
+    draw(terminal, app)?;
+    while !app.should_quit {
+        let Some(ev) = events.next_event(app) else {
+            break;
+        };
+        app.now = clock();
+        if let Event::Resize(w, h) = ev {
+            terminal.backend_mut().resize_to(w, h);
+        }
+        let effects = app.update(ev);
+        runner.apply(app, effects);
+        if !app.should_quit {
+            draw(terminal, app)?;
+        }
+    }
+    Ok(())
+}
+
+fn draw<B>(terminal: &mut Terminal<B>, app: &mut App) -> anyhow::Result<()>
+where
+    B: Backend,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
+    let frame = terminal.draw(|f| ui::draw(f, app))?;
+    app.size = (frame.area.width, frame.area.height);
+    Ok(())
+}
+
+/// The text of one frame of `app` at `width` x `height` (trailing spaces trimmed), as
+/// `j2lambert tui --capture` prints it.
+pub fn capture(app: &mut App, width: u16, height: u16) -> String {
+    let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("test backend");
+    terminal
+        .draw(|f| ui::draw(f, app))
+        .expect("draw to a test backend");
+    buffer_text(terminal.backend().buffer())
+}
+
+/// A buffer's symbols, row by row, trailing spaces trimmed.
+pub fn buffer_text(buf: &ratatui::buffer::Buffer) -> String {
+    let area = buf.area;
+    let mut out = String::new();
+    for y in area.top()..area.bottom() {
+        let mut line = String::new();
+        let mut skip = 0usize;
+        for x in area.left()..area.right() {
+            if skip > 0 {
+                skip -= 1;
+                continue;
+            }
+            let sym = buf[(x, y)].symbol();
+            line.push_str(sym);
+            skip = unicode_width_of(sym).saturating_sub(1);
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}
+
+fn unicode_width_of(s: &str) -> usize {
+    ratatui::text::Span::raw(s).width().max(1)
+}
+
+/// Runs the TUI on the real terminal until the user quits. `startup_error` (title, text) is
+/// shown in a popup first, e.g. a file named on the command line that failed to load (the app
+/// then shows `loaded`, the default scenario).
+pub fn run(
+    library: Arc<ModelLibrary>,
+    loaded: Loaded,
+    source: Source,
+    startup_error: Option<(String, String)>,
+) -> anyhow::Result<()> {
+    let mut app = App::new(library.clone(), Theme::from_env(), loaded, source);
+    app.user_scenario_dir = crate::paths::user_scenario_dir();
+    if let Some((title, text)) = startup_error {
+        app.popup = Some(app::Popup::Error { title, text });
+    }
+    let mut guard = terminal::setup()?;
+    let (tx, mut rx) = channel();
+    event::spawn_input_and_ticks(tx.clone());
+    let mut worker = Worker::spawn(library, tx);
+    let start = Instant::now();
+    let clock = move || start.elapsed();
+    run_loop(
+        &mut guard.terminal,
+        &mut app,
+        &mut rx,
+        &mut Runner {
+            worker: &mut worker,
+        },
+        &clock,
+    )
+}
+
+/// `j2lambert tui --capture WxH`: solves the first leg that can be solved (every method, on
+/// this thread), selects it and returns one frame of the main screen as text.
+pub fn capture_after_solving(
+    library: Arc<ModelLibrary>,
+    loaded: Loaded,
+    source: Source,
+    width: u16,
+    height: u16,
+) -> String {
+    let mut app = App::new(library.clone(), Theme::from_env(), loaded, source);
+    if let Some(k) = app.legs.iter().position(|l| l.planned.is_ok()) {
+        app.leg_sel = k;
+        let effects = app.update(Event::char('r'));
+        for e in effects {
+            if let Effect::Start(id, job) = e {
+                let (tx, rx) = channel();
+                let cancel = AtomicBool::new(false);
+                let t = Instant::now();
+                let cancelled =
+                    worker::run_job(id, &job, &cancel, &library, &|m| tx.send(m).is_ok());
+                drop(tx);
+                for m in rx {
+                    app.update(Event::Worker(m));
+                }
+                app.update(Event::Worker(worker::WorkerMsg::Finished {
+                    job: id,
+                    cancelled,
+                    seconds: t.elapsed().as_secs_f64(),
+                }));
+            }
+        }
+    }
+    capture(&mut app, width, height)
+}

@@ -1,0 +1,307 @@
+//! Rendering: a pure function of the [`App`] state onto a frame, one file per pane or popup.
+//!
+//! Layouts, by terminal size:
+//! - 140x34 and above: every pane (Legs and Bodies on the left, Results and Plots on the right);
+//! - 100 columns and above: two columns, the last focused of Bodies / Legs on the left and of
+//!   Results / Plots on the right;
+//! - below: the focused pane fills the screen; the header's tabs say which it is;
+//! - below [`MIN_WIDTH`] x [`MIN_HEIGHT`]: only a message saying so.
+
+pub mod bodies;
+pub mod edit;
+pub mod help;
+pub mod legs;
+pub mod plots;
+pub mod prompt;
+pub mod results;
+
+use super::app::{App, Level, MIN_HEIGHT, MIN_WIDTH, Pane, Popup};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::Style;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
+
+/// Draws the whole screen.
+pub fn draw(f: &mut Frame, app: &App) {
+    let area = f.area();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        draw_too_small(f, app, area);
+        return;
+    }
+    let [header, main, status] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(0),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    draw_header(f, app, header);
+    draw_status(f, app, status);
+    if is_wide(area) {
+        let [left, right] =
+            Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(58)])
+                .areas(main);
+        let [legs_a, bodies_a] =
+            Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(left);
+        let [results_a, plots_a] =
+            Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(right);
+        legs::draw(f, app, legs_a);
+        bodies::draw(f, app, bodies_a);
+        results::draw(f, app, results_a);
+        plots::draw(f, app, plots_a);
+    } else if main.width >= 100 {
+        let [left, right] =
+            Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(58)])
+                .areas(main);
+        draw_pane(f, app, app.left_pane, left);
+        draw_pane(f, app, app.right_pane, right);
+    } else {
+        draw_pane(f, app, app.focus, main);
+    }
+    match &app.popup {
+        Some(Popup::Help) => help::draw(f, app, area),
+        Some(Popup::Prompt(p)) => prompt::draw(f, app, p, area),
+        Some(Popup::Edit(form)) => edit::draw(f, app, form, area),
+        Some(Popup::Error { title, text }) => draw_error(f, app, title, text, area),
+        None => {}
+    }
+}
+
+fn draw_pane(f: &mut Frame, app: &App, pane: Pane, area: Rect) {
+    match pane {
+        Pane::Bodies => bodies::draw(f, app, area),
+        Pane::Legs => legs::draw(f, app, area),
+        Pane::Results => results::draw(f, app, area),
+        Pane::Plots => plots::draw(f, app, area),
+    }
+}
+
+/// Whether all panes fit at once.
+pub fn is_wide(area: Rect) -> bool {
+    area.width >= 140 && area.height >= 34
+}
+
+fn draw_too_small(f: &mut Frame, app: &App, area: Rect) {
+    let t = &app.theme;
+    let lines = vec![
+        Line::styled("j2lambert", t.title()),
+        Line::raw(""),
+        Line::styled("terminal too small", t.warn()),
+        Line::raw(format!("{}x{}", area.width, area.height)),
+        Line::raw(format!("need {MIN_WIDTH}x{MIN_HEIGHT}")),
+        Line::raw(""),
+        Line::styled("enlarge it, or q to quit", t.dim()),
+    ];
+    let h = (lines.len() as u16).min(area.height);
+    let y = area.y + area.height.saturating_sub(h) / 2;
+    let r = Rect::new(area.x, y, area.width, h);
+    f.render_widget(
+        Paragraph::new(lines).alignment(ratatui::layout::Alignment::Center),
+        r,
+    );
+}
+
+fn draw_header(f: &mut Frame, app: &App, area: Rect) {
+    let t = &app.theme;
+    let mut tabs = Vec::new();
+    for (k, p) in Pane::ALL.iter().enumerate() {
+        let label = format!(" {} {} ", k + 1, p.title());
+        tabs.push(if *p == app.focus {
+            Span::styled(label, t.selected())
+        } else {
+            Span::styled(label, t.dim())
+        });
+    }
+    let tabs_w: u16 = tabs.iter().map(|s| s.width() as u16).sum();
+    let [l, r] = Layout::horizontal([Constraint::Min(0), Constraint::Length(tabs_w)]).areas(area);
+    let mut left = vec![
+        Span::styled(" j2lambert ", t.title()),
+        Span::raw(" "),
+        Span::styled(
+            app.scenario.name.clone(),
+            Style::new().add_modifier(ratatui::style::Modifier::BOLD),
+        ),
+    ];
+    if app.dirty {
+        left.push(Span::styled("*", t.warn()));
+    }
+    if let Some(b) = &app.body {
+        left.push(Span::raw(format!(" · {}", b.name)));
+    }
+    let origin = app.origin_label();
+    let used: usize = left.iter().map(|s| s.width()).sum();
+    let room = (l.width as usize).saturating_sub(used + 3);
+    if room >= 12 {
+        left.push(Span::styled(
+            format!(" · {}", truncate_left(&origin, room)),
+            t.dim(),
+        ));
+    }
+    f.render_widget(Paragraph::new(Line::from(left)), l);
+    f.render_widget(Paragraph::new(Line::from(tabs)), r);
+}
+
+/// `s` cut to its last `n` characters with a leading ellipsis (for paths).
+pub fn truncate_left(s: &str, n: usize) -> String {
+    let count = s.chars().count();
+    if count <= n {
+        s.to_string()
+    } else {
+        let tail: String = s.chars().skip(count - n.saturating_sub(1)).collect();
+        format!("…{tail}")
+    }
+}
+
+fn draw_status(f: &mut Frame, app: &App, area: Rect) {
+    let t = &app.theme;
+    let mut right: Vec<Span> = Vec::new();
+    if let Some(r) = &app.running {
+        let frac = if r.total == 0 {
+            0.0
+        } else {
+            r.done as f64 / r.total as f64
+        };
+        let cells = 10usize;
+        let filled = ((frac * cells as f64).round() as usize).min(cells);
+        right.push(Span::styled(format!("{} ", app.spinner()), t.key()));
+        right.push(Span::raw(format!("{} ", truncate(&r.what, 28))));
+        right.push(Span::styled("█".repeat(filled), t.ok()));
+        right.push(Span::styled("░".repeat(cells - filled), t.dim()));
+        right.push(Span::raw(format!(
+            " {}/{} {:.1}s{} ",
+            r.done,
+            r.total,
+            app.elapsed_s().unwrap_or(0.0),
+            if r.cancelling { " cancelling" } else { "" }
+        )));
+    }
+    let right_w: u16 = right.iter().map(|s| s.width() as u16).sum();
+    let [l, r] = Layout::horizontal([Constraint::Min(0), Constraint::Length(right_w)]).areas(area);
+    let left = match &app.notice {
+        Some(n) => {
+            let style = match n.level {
+                Level::Info => t.ok(),
+                Level::Warn => t.warn(),
+                Level::Error => t.bad(),
+            };
+            Line::from(Span::styled(format!(" {}", n.text), style))
+        }
+        None if app.running.is_some() => hints(app, &[("Esc", "cancel"), ("?", "help")]),
+        None => hints(
+            app,
+            &[
+                ("?", "help"),
+                ("Tab", "pane"),
+                ("r", "solve leg"),
+                ("R", "tour"),
+                ("s", "save"),
+                ("o", "open"),
+                ("q", "quit"),
+            ],
+        ),
+    };
+    f.render_widget(Paragraph::new(left), l);
+    f.render_widget(Paragraph::new(Line::from(right)), r);
+}
+
+/// A line of key hints.
+pub fn hints(app: &App, keys: &[(&str, &str)]) -> Line<'static> {
+    let t = &app.theme;
+    let mut spans = vec![Span::raw(" ")];
+    for (k, what) in keys {
+        spans.push(Span::styled(k.to_string(), t.key()));
+        spans.push(Span::styled(format!(" {what}  "), t.dim()));
+    }
+    Line::from(spans)
+}
+
+/// The bordered block of a pane, bright when focused.
+pub fn pane_block<'a>(app: &App, pane: Pane, title: Line<'a>) -> Block<'a> {
+    let focused = app.focus == pane;
+    Block::default()
+        .borders(Borders::ALL)
+        .border_style(app.theme.border(focused))
+        .title(title)
+}
+
+/// A centred rectangle of at most `w` x `h` inside `area`.
+pub fn centered(area: Rect, w: u16, h: u16) -> Rect {
+    let w = w.min(area.width);
+    let h = h.min(area.height);
+    Rect::new(
+        area.x + (area.width - w) / 2,
+        area.y + (area.height - h) / 2,
+        w,
+        h,
+    )
+}
+
+fn draw_error(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
+    let t = &app.theme;
+    let r = centered(area, 72, 12);
+    f.render_widget(Clear, r);
+    let block = Block::default()
+        .borders(Borders::ALL)
+        .border_style(t.bad())
+        .title(Span::styled(format!(" {title} "), t.bad()));
+    let mut lines: Vec<Line> = text.lines().map(|l| Line::raw(l.to_string())).collect();
+    lines.push(Line::raw(""));
+    lines.push(Line::styled(
+        "nothing was changed; any key closes this",
+        t.dim(),
+    ));
+    f.render_widget(
+        Paragraph::new(lines)
+            .block(block)
+            .wrap(Wrap { trim: false }),
+        r,
+    );
+}
+
+/// `s` cut to `n` characters with an ellipsis.
+pub fn truncate(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        let mut out: String = s.chars().take(n.saturating_sub(1)).collect();
+        out.push('…');
+        out
+    }
+}
+
+/// A number in engineering-friendly scientific form: `1.2e-3`, `inf`.
+pub fn sci(x: f64) -> String {
+    if x.is_nan() {
+        "nan".into()
+    } else if x.is_infinite() {
+        "inf".into()
+    } else if x == 0.0 {
+        "0".into()
+    } else {
+        format!("{x:.1e}")
+    }
+}
+
+/// `x` with `sig` significant digits, plain notation for 1e-3 <= |x| < 1e6.
+pub fn sig(x: f64, sig: usize) -> String {
+    if !x.is_finite() {
+        return sci(x);
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-3..6).contains(&mag) {
+        return format!("{:.*e}", sig.saturating_sub(1), x);
+    }
+    let decimals = (sig as i32 - 1 - mag).max(0) as usize;
+    format!("{x:.decimals$}")
+}
+
+/// A velocity in km/s with 4 decimals, or a dash.
+pub fn kms(x: Option<f64>) -> String {
+    match x {
+        Some(v) if v.is_finite() => format!("{v:.4}"),
+        _ => "—".into(),
+    }
+}

@@ -1,0 +1,307 @@
+//! The Results pane: for the selected leg and variant, one row per method (converged, Δv at
+//! departure / arrival / total, terminal miss, iterations, propagations, time, speed-up over
+//! sn and hl); the selected method's v0 and message; and the whole tour per method.
+//!
+//! Speed-up `×sn` is sn's time over the method's (above 1: faster than sn); a method that did
+//! not converge still shows the residual it stopped at, marked as such. Narrow panes drop the
+//! departure and arrival Δv columns (the detail lines give them).
+
+use super::{kms, pane_block, sci, sig};
+use crate::scenario::tour::{TourTotal, tour_total};
+use crate::scenario::{LegResult, VariantResult};
+use crate::solve::{Method, Solution};
+use crate::tui::app::{App, Pane};
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Cell, Paragraph, Row, Table, TableState, Wrap};
+
+/// The variant label: `N=2 left`.
+pub fn variant_label(v: &VariantResult) -> String {
+    format!("N={} {}", v.leg.revs, v.leg.branch)
+}
+
+fn ratio(reference: Option<f64>, t: f64) -> String {
+    match reference {
+        Some(r) if t > 0.0 && r.is_finite() => format!("{:.2}", r / t),
+        _ => "—".into(),
+    }
+}
+
+pub fn draw(f: &mut Frame, app: &App, area: Rect) {
+    let t = &app.theme;
+    let slot = app.selected_leg();
+    let res = app.selected_results();
+    let n_var = app.variant_count();
+    let variant = app.variant_sel.min(n_var.saturating_sub(1));
+    let vlabel = res
+        .and_then(|r| r.by_method.first())
+        .and_then(|r| r.variants.get(variant))
+        .map(variant_label)
+        .or_else(|| {
+            slot.and_then(|s| s.planned.as_ref().ok())
+                .and_then(|p| p.variants.get(variant))
+                .map(|l| format!("N={} {}", l.revs, l.branch))
+        })
+        .unwrap_or_default();
+    let mut title = vec![Span::styled(" Results ", t.title())];
+    if let Some(s) = slot {
+        title.push(Span::raw(format!("{} ", s.name)));
+        if n_var > 0 {
+            title.push(Span::styled(
+                format!("{vlabel} ({}/{n_var} ←→) ", variant + 1),
+                t.dim(),
+            ));
+        }
+    }
+    let block = pane_block(app, Pane::Results, Line::from(title));
+    let inner = block.inner(area);
+    f.render_widget(block, area);
+
+    let methods = app.methods();
+    let table_h = methods.len() as u16 + 1;
+    let tour_h = if inner.height >= table_h + 3 + methods.len() as u16 + 2 {
+        methods.len() as u16 + 2
+    } else {
+        0
+    };
+    let [table_a, detail_a, tour_a] = Layout::vertical([
+        Constraint::Length(table_h),
+        Constraint::Min(2),
+        Constraint::Length(tour_h),
+    ])
+    .areas(inner);
+
+    let Some(slot) = slot else {
+        f.render_widget(
+            Paragraph::new(Line::styled("no leg selected", t.dim())),
+            inner,
+        );
+        return;
+    };
+    let Some(res) = res else {
+        let msg = match &slot.planned {
+            Ok(_) => "not solved yet: r solves this leg by every method, R the whole tour",
+            Err(_) => "this leg has errors (see the Legs pane): fix it with Enter",
+        };
+        f.render_widget(
+            Paragraph::new(Line::styled(msg, t.dim())).wrap(Wrap { trim: true }),
+            inner,
+        );
+        return;
+    };
+
+    let sol_of =
+        |m: Method| -> Option<&VariantResult> { res.get(m).and_then(|r| r.variants.get(variant)) };
+    let secs = |m: Method| {
+        sol_of(m)
+            .and_then(|v| v.solution.as_ref().ok())
+            .map(|s| s.seconds)
+    };
+    let (t_sn, t_hl) = (secs(Method::Sn), secs(Method::Hl));
+    // Narrow panes keep the total Δv only; the detail lines give departure and arrival.
+    let full = table_a.width >= 78;
+    let keep = |k: usize| full || !(k == 2 || k == 3);
+    let pick = |cells: Vec<Cell<'static>>| -> Vec<Cell<'static>> {
+        cells
+            .into_iter()
+            .enumerate()
+            .filter(|(k, _)| keep(*k))
+            .map(|(_, c)| c)
+            .collect()
+    };
+    let header = Row::new(pick(
+        [
+            "method", "conv", "Δv dep", "Δv arr", "Δv tot", "miss km", "iter", "prop", "ms", "×sn",
+            "×hl",
+        ]
+        .map(Cell::from)
+        .to_vec(),
+    ))
+    .style(t.header());
+    let running_leg = app.running.as_ref().is_some_and(|r| !r.bench);
+    let rows: Vec<Row> = methods
+        .iter()
+        .map(|&m| {
+            let name = Cell::from(Span::styled(m.to_string(), t.method(m)));
+            match sol_of(m) {
+                None => Row::new(vec![
+                    name,
+                    Cell::from(Span::styled(if running_leg { "…" } else { "—" }, t.dim())),
+                ]),
+                Some(v) => match &v.solution {
+                    Err(_) => Row::new(vec![name, Cell::from(Span::styled("error", t.bad()))]),
+                    Ok(s) => {
+                        let (conv, style) = if s.converged {
+                            ("yes", t.ok())
+                        } else {
+                            ("NO", t.bad())
+                        };
+                        let miss_style = if s.converged { t.text() } else { t.bad() };
+                        Row::new(pick(vec![
+                            name,
+                            Cell::from(Span::styled(conv, style)),
+                            Cell::from(kms(v.dv_departure_km_s)),
+                            Cell::from(kms(v.dv_arrival_km_s)),
+                            Cell::from(kms(v.dv_total_km_s)),
+                            Cell::from(Span::styled(sci(s.miss_km), miss_style)),
+                            Cell::from(s.iterations.to_string()),
+                            Cell::from((s.propagations + s.stm_propagations).to_string()),
+                            Cell::from(sig(s.seconds * 1e3, 3)),
+                            Cell::from(ratio(t_sn, s.seconds)),
+                            Cell::from(ratio(t_hl, s.seconds)),
+                        ]))
+                    }
+                },
+            }
+        })
+        .collect();
+    let widths: Vec<Constraint> = [6, 5, 7, 7, 7, 8, 5, 5, 6, 5, 5]
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| keep(*k))
+        .map(|(_, w)| Constraint::Length(w))
+        .collect();
+    let focused = app.focus == Pane::Results;
+    let table = Table::new(rows, widths)
+        .header(header)
+        .column_spacing(1)
+        .row_highlight_style(if focused {
+            t.selected()
+        } else {
+            t.selected_unfocused()
+        });
+    let mut state = TableState::default().with_selected(Some(app.method_sel));
+    f.render_stateful_widget(table, table_a, &mut state);
+
+    let mut lines: Vec<Line> = Vec::new();
+    if app.is_stale(slot) {
+        lines.push(Line::styled(
+            "stale: the leg was edited after this solve (r re-solves)",
+            t.warn(),
+        ));
+    }
+    let m = methods[app.method_sel.min(methods.len() - 1)];
+    match sol_of(m) {
+        Some(v) => match &v.solution {
+            Ok(s) => {
+                lines.extend(solution_lines(app, s));
+                if v.dv_total_km_s.is_some() {
+                    lines.push(Line::raw(format!(
+                        "Δv departure {} + arrival {} = {} km/s",
+                        kms(v.dv_departure_km_s),
+                        kms(v.dv_arrival_km_s),
+                        kms(v.dv_total_km_s)
+                    )));
+                }
+            }
+            Err(e) => lines.push(Line::styled(format!("{m}: {e}"), t.bad())),
+        },
+        None => lines.push(Line::styled(format!("{m}: not solved"), t.dim())),
+    }
+    f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }), detail_a);
+
+    if tour_h > 0 {
+        draw_tour(f, app, tour_a);
+    }
+}
+
+fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
+    let t = &app.theme;
+    let mut lines = vec![Line::from(vec![
+        Span::styled(format!("{} ", s.method), t.method(s.method)),
+        Span::raw(format!(
+            "v0 = ({:.6}, {:.6}, {:.6}) km/s, |v0 - v_kepler| = {} km/s",
+            s.v0.x,
+            s.v0.y,
+            s.v0.z,
+            sig((s.v0 - s.kepler_v0).norm(), 3)
+        )),
+    ])];
+    if !s.converged {
+        lines.push(Line::styled(
+            format!("stopped at a miss of {} km", sci(s.miss_km)),
+            t.bad(),
+        ));
+    }
+    if let Some(msg) = &s.message {
+        let style = if s.converged { t.warn() } else { t.bad() };
+        lines.push(Line::styled(msg.clone(), style));
+    }
+    lines
+}
+
+/// Per method over the whole tour, by the library's [`tour_total`] (as `j2lambert run`
+/// reports it): legs with a converged variant, the sum of each leg's best total Δv, and the
+/// solver time of every variant.
+fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
+    let t = &app.theme;
+    let methods = app.methods();
+    let all: Vec<LegResult> = app
+        .legs
+        .iter()
+        .filter_map(|s| app.results.get(&s.id))
+        .flat_map(|r| r.by_method.iter().cloned())
+        .collect();
+    let totals: Vec<TourTotal> = methods.iter().map(|&m| tour_total(m, &all)).collect();
+    let time_of = |m: Method| {
+        totals
+            .iter()
+            .find(|x| x.method == m && x.legs > 0)
+            .map(|x| x.seconds)
+    };
+    let (t_sn, t_hl) = (time_of(Method::Sn), time_of(Method::Hl));
+    let header = Row::new(["tour", "legs conv", "Σ Δv km/s", "Σ ms", "×sn", "×hl"].map(Cell::from))
+        .style(t.header());
+    let body: Vec<Row> = totals
+        .iter()
+        .map(|x| {
+            let name = Cell::from(Span::styled(x.method.to_string(), t.method(x.method)));
+            if x.legs == 0 {
+                return Row::new(vec![name, Cell::from(Span::styled("—", t.dim()))]);
+            }
+            let conv_style = if x.converged_legs == x.legs {
+                t.ok()
+            } else {
+                t.bad()
+            };
+            Row::new(vec![
+                name,
+                Cell::from(Span::styled(
+                    format!("{}/{}", x.converged_legs, x.legs),
+                    conv_style,
+                )),
+                Cell::from(format!("{:.4}", x.dv_total_km_s)),
+                Cell::from(sig(x.seconds * 1e3, 3)),
+                Cell::from(ratio(t_sn, x.seconds)),
+                Cell::from(ratio(t_hl, x.seconds)),
+            ])
+        })
+        .collect();
+    let [title_a, table_a] =
+        Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(area);
+    let solved = app
+        .legs
+        .iter()
+        .filter(|s| app.results.contains_key(&s.id))
+        .count();
+    f.render_widget(
+        Paragraph::new(Line::styled(
+            format!(
+                "Whole tour: {solved} of {} legs have results",
+                app.legs.len()
+            ),
+            t.title(),
+        )),
+        title_a,
+    );
+    let widths = [
+        Constraint::Length(6),
+        Constraint::Length(9),
+        Constraint::Length(10),
+        Constraint::Length(8),
+        Constraint::Length(5),
+        Constraint::Length(5),
+    ];
+    f.render_widget(Table::new(body, widths).header(header), table_a);
+}
