@@ -18,6 +18,7 @@ pub mod scenario_arg;
 pub mod solve;
 pub mod train;
 pub mod transfer;
+pub mod tui;
 pub mod validate;
 
 use clap::{Parser, Subcommand};
@@ -58,6 +59,8 @@ pub enum Command {
     Run(run::Args),
     /// Print the user scenario and model directories and the model search order.
     Paths(paths::Args),
+    /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it).
+    Tui(tui::Args),
 }
 
 /// Runs a parsed command line.
@@ -76,6 +79,11 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Paths(a)) => paths::run(&a),
+        Some(Command::Tui(a)) => tui::run(&a),
+        // The TUI on the default scenario; the help when stdout is not a terminal.
+        None if std::io::IsTerminal::is_terminal(&std::io::stdout()) => {
+            tui::run(&tui::Args::default())
+        }
         None => {
             use clap::CommandFactory;
             Cli::command().print_help()?;

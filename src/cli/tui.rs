@@ -1,0 +1,79 @@
+//! `j2lambert tui [SCENARIO]` (and `j2lambert` alone): the terminal UI.
+
+use super::scenario_arg::{ScenarioOrigin, load_scenario};
+use crate::scenario::{Scenario, shipped};
+use crate::tui::app::Source;
+use std::sync::Arc;
+
+/// Arguments of `j2lambert tui`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Scenario to open: a file, a file of the user scenario directory, or a shipped scenario
+    /// by name (default: jovian-tour).
+    pub scenario: Option<String>,
+    /// Print one frame of the main screen (WIDTHxHEIGHT, e.g. 100x30) after solving the first
+    /// leg, instead of starting the interactive UI.
+    #[arg(long, value_name = "WxH", value_parser = parse_size)]
+    pub capture: Option<(u16, u16)>,
+    #[command(flatten)]
+    pub models: super::models::ModelArgs,
+}
+
+impl Default for Args {
+    fn default() -> Self {
+        Args {
+            scenario: None,
+            capture: None,
+            models: super::models::ModelArgs { models: None },
+        }
+    }
+}
+
+fn parse_size(s: &str) -> Result<(u16, u16), String> {
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| format!("expected WIDTHxHEIGHT such as 100x30, got '{s}'"))?;
+    let num = |t: &str| {
+        t.trim()
+            .parse::<u16>()
+            .ok()
+            .filter(|n| (1..=1000).contains(n))
+            .ok_or_else(|| format!("'{t}' is not a size from 1 to 1000"))
+    };
+    Ok((num(w)?, num(h)?))
+}
+
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let name = args.scenario.as_deref().unwrap_or(shipped::SHIPPED[0].0);
+    let library = Arc::new(args.models.library());
+    let source = |o: ScenarioOrigin| match o {
+        ScenarioOrigin::File(p) => Source::File(p),
+        ScenarioOrigin::Shipped(s) => Source::Shipped(s),
+    };
+    if let Some((w, h)) = args.capture {
+        let (loaded, origin) = load_scenario(name)?;
+        print!(
+            "{}",
+            crate::tui::capture_after_solving(library, loaded, source(origin), w, h)
+        );
+        return Ok(());
+    }
+    if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        anyhow::bail!("the TUI needs a terminal (stdout is not one); see j2lambert --help");
+    }
+    // A scenario that fails to load opens the default one, with the error in a popup.
+    let (loaded, origin, error) = match load_scenario(name) {
+        Ok((l, o)) => (l, o, None),
+        Err(e) => {
+            let stem = shipped::SHIPPED[0].0;
+            let l = Scenario::parse(shipped::DEFAULT, &shipped::origin(stem))?;
+            let title = format!("Cannot open {name}");
+            (
+                l,
+                ScenarioOrigin::Shipped(stem.into()),
+                Some((title, e.to_string())),
+            )
+        }
+    };
+    crate::tui::run(library, loaded, source(origin), error)
+}
