@@ -723,3 +723,23 @@ fn without_a_terminal_the_default_command_prints_help_and_tui_says_why() {
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("WIDTHxHEIGHT"));
 }
+
+#[test]
+fn a_solver_failure_is_shown_and_the_app_goes_on() {
+    let mut a = solved_app();
+    let before = a.results.clone();
+    a.update(Event::char('r'));
+    a.update(Event::Worker(WorkerMsg::Failed {
+        job: 1,
+        message: "panicked at src/solve/sn.rs:1:1:\nindex out of bounds".into(),
+    }));
+    a.update(Event::Worker(WorkerMsg::Finished {
+        job: 1,
+        cancelled: true,
+        seconds: 0.25,
+    }));
+    assert!(a.running.is_none());
+    assert!(a.redraw_all);
+    assert_eq!(a.results, before);
+    insta::assert_snapshot!(screen(&mut a, 80, 24));
+}

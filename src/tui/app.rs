@@ -288,6 +288,17 @@ pub struct App {
     next_job: JobId,
     next_leg_id: u64,
     pub should_quit: bool,
+    /// The screen must be redrawn from scratch (something else wrote to it).
+    pub redraw_all: bool,
+}
+
+/// `0.43 ms`, `12 ms`, `1.6 s`.
+pub fn human_seconds(s: f64) -> String {
+    if s < 0.1 {
+        format!("{:.2} ms", s * 1e3)
+    } else {
+        format!("{s:.1} s")
+    }
 }
 
 fn body_rows(library: &ModelLibrary) -> Vec<(Body, Option<usize>)> {
@@ -345,6 +356,7 @@ impl App {
             next_job: 1,
             next_leg_id: 1,
             should_quit: false,
+            redraw_all: false,
         };
         app.load(loaded, source);
         app
@@ -557,7 +569,9 @@ impl App {
                     Err(e) => {
                         self.popup = Some(Popup::Error {
                             title: format!("Cannot save {}", path.display()),
-                            text: e,
+                            text: format!(
+                                "{e}\n\nThe file was not changed; the scenario is still unsaved."
+                            ),
                         });
                     }
                 }
@@ -587,7 +601,7 @@ impl App {
             Err(e) => {
                 self.popup = Some(Popup::Error {
                     title: format!("Cannot open {}", path.display()),
-                    text: e,
+                    text: format!("{e}\n\nThe scenario on screen is unchanged."),
                 });
             }
         }
@@ -657,6 +671,15 @@ impl App {
                     )
                 });
             }
+            WorkerMsg::Failed { message, .. } => {
+                self.popup = Some(Popup::Error {
+                    title: "The solver failed".into(),
+                    text: format!(
+                        "{message}\n\nThis is a bug in j2lambert; the results so far are kept."
+                    ),
+                });
+                self.redraw_all = true;
+            }
             WorkerMsg::Finished {
                 job,
                 cancelled,
@@ -665,13 +688,14 @@ impl App {
                 if current == Some(job) {
                     let r = self.running.take().expect("running");
                     let what = if r.bench { "benchmark" } else { "solve" };
+                    let took = human_seconds(seconds);
                     if cancelled {
                         self.warn(format!(
-                            "{what} cancelled after {seconds:.1} s; the {} of {} steps done are kept",
+                            "{what} cancelled after {took}: {} of {} steps had finished (kept)",
                             r.done, r.total
                         ));
                     } else {
-                        self.info(format!("{what} done in {seconds:.2} s"));
+                        self.info(format!("{what} done in {took}"));
                     }
                 }
             }

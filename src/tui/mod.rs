@@ -2,6 +2,7 @@
 //! background, compare the methods at a glance.
 //!
 //! - [`app`]: the state and its update function (no I/O; returns [`app::Effect`]s);
+//!   [`form`]: the leg edit form's state; [`input`]: a one-line text input;
 //! - [`event`]: keys, resizes, ticks and worker messages on one channel;
 //! - [`worker`]: the solver thread, with a cancel flag;
 //! - [`ui`]: rendering, one file per pane or popup; [`theme`]: every style;
@@ -143,6 +144,9 @@ where
     B: Backend,
     B::Error: std::error::Error + Send + Sync + 'static,
 {
+    if std::mem::take(&mut app.redraw_all) {
+        terminal.clear()?;
+    }
     let frame = terminal.draw(|f| ui::draw(f, app))?;
     app.size = (frame.area.width, frame.area.height);
     Ok(())

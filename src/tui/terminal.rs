@@ -61,11 +61,25 @@ pub fn restore() {
     );
 }
 
+/// The name of the solver thread, whose panics the UI reports itself (see
+/// [`install_panic_hook`]).
+pub const WORKER_THREAD: &str = "tui-worker";
+
+/// The message of the last panic on the worker thread, for the UI to show.
+pub static WORKER_PANIC: std::sync::Mutex<Option<String>> = std::sync::Mutex::new(None);
+
 /// Chains a hook before the current panic hook that restores the terminal, so the panic
-/// message is printed on the normal screen.
+/// message is printed on the normal screen. A panic on the solver thread instead is kept in
+/// [`WORKER_PANIC`]: the worker catches it and the UI shows it, and keeps running.
 pub fn install_panic_hook() {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().name() == Some(WORKER_THREAD) {
+            if let Ok(mut slot) = WORKER_PANIC.lock() {
+                *slot = Some(info.to_string());
+            }
+            return;
+        }
         restore();
         previous(info);
     }));

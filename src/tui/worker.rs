@@ -102,6 +102,8 @@ pub enum WorkerMsg {
     },
     /// Benchmark rows of one revolution count.
     BenchRows { job: JobId, rows: Vec<bench::Row> },
+    /// The job panicked (a bug): the message, before its [`WorkerMsg::Finished`].
+    Failed { job: JobId, message: String },
     /// The job ended (after its last message), cancelled or not.
     Finished {
         job: JobId,
@@ -122,7 +124,7 @@ impl Worker {
     pub fn spawn(library: Arc<ModelLibrary>, events: Sender<Event>) -> Worker {
         let (tx, rx) = channel();
         std::thread::Builder::new()
-            .name("tui-worker".into())
+            .name(super::terminal::WORKER_THREAD.into())
             .spawn(move || worker_loop(rx, &library, &events))
             .expect("spawn the worker thread");
         Worker {
@@ -154,7 +156,27 @@ fn worker_loop(
     while let Ok((id, job, cancel)) = rx.recv() {
         let send = |m: WorkerMsg| events.send(Event::Worker(m)).is_ok();
         let start = Instant::now();
-        let cancelled = run_job(id, &job, &cancel, library, &send);
+        let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_job(id, &job, &cancel, library, &send)
+        }));
+        let cancelled = match run {
+            Ok(c) => c,
+            Err(payload) => {
+                let hooked = super::terminal::WORKER_PANIC
+                    .lock()
+                    .ok()
+                    .and_then(|mut s| s.take());
+                let message = hooked.unwrap_or_else(|| {
+                    payload
+                        .downcast_ref::<&str>()
+                        .map(|s| s.to_string())
+                        .or_else(|| payload.downcast_ref::<String>().cloned())
+                        .unwrap_or_else(|| "the solver panicked".into())
+                });
+                send(WorkerMsg::Failed { job: id, message });
+                true
+            }
+        };
         send(WorkerMsg::Finished {
             job: id,
             cancelled,

@@ -24,22 +24,13 @@ pub const KEYS: &[(&str, &[(&str, &str)])] = &[
         ],
     ),
     (
-        "Legs",
+        "Legs and Bodies",
         &[
-            ("Enter", "edit the leg (a form, errors in place)"),
+            ("Enter", "edit the leg / make it the scenario's body"),
             ("a / d", "add a leg / duplicate the selected one"),
             ("x", "delete the selected leg (press twice)"),
             ("K / J", "move the leg up / down"),
-        ],
-    ),
-    ("Bodies", &[("Enter", "make this body the scenario's body")]),
-    (
-        "edit form",
-        &[
-            ("↑↓ / Tab", "field"),
-            ("Enter", "check the field; on [apply], apply"),
-            ("Ctrl-S", "apply the form"),
-            ("Esc", "discard the edits"),
+            ("in the form", "↑↓ field, Enter check, Ctrl-S apply"),
         ],
     ),
 ];
@@ -57,6 +48,14 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         }
     }
     let h = lines.len() as u16 + 2;
+    if h > area.height {
+        lines.truncate(area.height.saturating_sub(3) as usize);
+        lines.push(Line::styled(
+            "… (a taller terminal shows every key)",
+            t.dim(),
+        ));
+    }
+    let h = h.min(area.height);
     let r = centered(area, 64, h);
     f.render_widget(Clear, r);
     let block = Block::default()

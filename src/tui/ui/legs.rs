@@ -81,9 +81,10 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             table_a,
         );
     } else {
-        // A narrow pane leaves the endpoints to the leg's name and detail lines.
+        // A narrow pane leaves the endpoints and then the tof to the detail lines.
         let route = table_a.width >= 60;
-        let keep = |k: usize| route || k != 2;
+        let tof = table_a.width >= 50;
+        let keep = |k: usize| (route || k != 2) && (tof || k != 3);
         let header = Row::new(
             ["#", "leg", "from → to", "tof", "revs", "status"]
                 .into_iter()
@@ -175,21 +176,29 @@ fn detail(app: &App) -> Vec<Line<'static>> {
         match &slot.planned {
             Ok(p) => {
                 let n = p.variants.len();
+                let s = &slot.summary;
                 lines.push(Line::from(vec![
                     Span::styled(format!("{} ", slot.name), t.title()),
                     Span::raw(format!(
-                        "departs t = {:.0} s, arrives t = {:.0} s (tof {:.0} s); {n} variant{} \
-                         (revs x branch); method {}",
+                        "{} → {}: departs t = {:.0} s, arrives t = {:.0} s (tof {}, {:.0} s); \
+                         {n} variant{} (revs x branch); method {}",
+                        s.departure,
+                        s.arrival,
                         p.depart_epoch_s,
                         p.arrive_epoch_s,
+                        s.tof,
                         p.tof_s,
                         if n == 1 { "" } else { "s" },
                         p.method
                     )),
                 ]));
-                for (nrev, min_tof) in &p.infeasible {
+                if let Some((first, min_tof)) = p.infeasible.first() {
+                    let ns: Vec<String> = p.infeasible.iter().map(|(n, _)| n.to_string()).collect();
                     lines.push(Line::styled(
-                        format!("N = {nrev} left out: needs tof ≥ {min_tof:.0} s"),
+                        format!(
+                            "N = {} left out: the tof is too short (N = {first} needs ≥ {min_tof:.0} s)",
+                            ns.join(", ")
+                        ),
                         t.warn(),
                     ));
                 }

@@ -246,10 +246,7 @@ fn draw_error(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
         .title(Span::styled(format!(" {title} "), t.bad()));
     let mut lines: Vec<Line> = text.lines().map(|l| Line::raw(l.to_string())).collect();
     lines.push(Line::raw(""));
-    lines.push(Line::styled(
-        "nothing was changed; any key closes this",
-        t.dim(),
-    ));
+    lines.push(Line::styled("any key closes this", t.dim()));
     f.render_widget(
         Paragraph::new(lines)
             .block(block)

@@ -23,7 +23,17 @@ pub fn variant_label(v: &VariantResult) -> String {
 
 fn ratio(reference: Option<f64>, t: f64) -> String {
     match reference {
-        Some(r) if t > 0.0 && r.is_finite() => format!("{:.2}", r / t),
+        Some(r) if t > 0.0 && r.is_finite() => {
+            let x = r / t;
+            let decimals = if x < 10.0 {
+                2
+            } else if x < 100.0 {
+                1
+            } else {
+                0
+            };
+            format!("{x:.decimals$}")
+        }
         _ => "—".into(),
     }
 }
@@ -156,12 +166,14 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             }
         })
         .collect();
-    let widths: Vec<Constraint> = [6, 5, 7, 7, 7, 8, 5, 5, 6, 5, 5]
-        .into_iter()
-        .enumerate()
-        .filter(|(k, _)| keep(*k))
-        .map(|(_, w)| Constraint::Length(w))
-        .collect();
+    let widths: Vec<Constraint> = if full {
+        vec![6, 5, 7, 7, 7, 8, 5, 5, 6, 5, 5]
+    } else {
+        vec![6, 4, 7, 7, 4, 4, 6, 4, 4]
+    }
+    .into_iter()
+    .map(Constraint::Length)
+    .collect();
     let focused = app.focus == Pane::Results;
     let table = Table::new(rows, widths)
         .header(header)
