@@ -530,3 +530,24 @@ fn saved_text_keeps_endpoints_inline_and_units_as_written() {
     assert!(saved.contains("revs = \"all\""), "{saved}");
     assert!(saved.contains("[solver]\nmethod = \"fast\""), "{saved}");
 }
+
+#[test]
+fn the_readme_example_scenario_is_valid() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = readme
+        .split("## Scenario files")
+        .nth(1)
+        .expect("README section");
+    let block = section
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a toml block");
+    let loaded = parse(block);
+    assert!(loaded.issues.is_empty(), "{:?}", loaded.issues);
+    assert_eq!(loaded.scenario.legs.len(), 3);
+    let plan = loaded.scenario.plan().unwrap();
+    let problems: Vec<String> = plan.issues().map(|i| i.to_string()).collect();
+    assert!(problems.is_empty(), "{problems:?}");
+}
