@@ -444,6 +444,52 @@ fn transfer_angles_of_180_and_360_degrees_need_and_use_a_hint() {
 }
 
 #[test]
+fn transfers_of_360_degrees_between_almost_equal_radii_converge() {
+    // lambda -> -1: acos in Lancaster's time of flight lost half the digits there, and the
+    // 0-revolution solve ended in NoConvergence with residuals of 1e-11 to 1e-10 (seen on
+    // `bench --stress` legs whose radii differ by 0.4-4 km).
+    let r0 = v(-244843.01497374475, -1770179.8383982861, 968382.8022865165);
+    let rf = v(-244843.06915342162, -1770180.2301095696, 968383.0165734845);
+    let hint = v(
+        -0.06531284058441429,
+        -0.471939969565024,
+        -0.8792081084599704,
+    );
+    let s = solve_lambert_branch(
+        MU_JUPITER,
+        &r0,
+        &rf,
+        1617472.617321807,
+        0,
+        Branch::Single,
+        Direction::Retrograde,
+        Some(&hint),
+    )
+    .unwrap();
+    assert!(r0.cross(&s.v0).norm() <= 1e-9 * r0.norm() * s.v0.norm());
+    let mut rng = Rng::new(361);
+    for _ in 0..100 {
+        let (r0, v0, period) = random_orbit(&mut rng);
+        let hint = r0.cross(&v0);
+        let dr = rng.range(1e-7, 1e-5) * r0.norm() * if rng.below(2) == 0 { 1.0 } else { -1.0 };
+        let rf = r0 * ((r0.norm() + dr) / r0.norm());
+        let n = rng.below(3) as u32;
+        let tof = (n as f64 + 1.0 + rng.range(-0.01, 0.01)) * period;
+        for dir in [Direction::Prograde, Direction::Retrograde] {
+            let set = solve_lambert(MU_JUPITER, &r0, &rf, tof, n, dir, Some(&hint)).unwrap();
+            for s in &set.solutions {
+                assert!(r0.cross(&s.v0).norm() <= 1e-9 * r0.norm() * s.v0.norm());
+                let (rp, _) = propagate_kepler(MU_JUPITER, &r0, &s.v0, tof).unwrap();
+                // A loose check: these arcs fall through the centre, where the universal-
+                // variable propagation itself keeps only ~1e-7 (the time-of-flight function
+                // now agrees with Lagrange's form to 2e-16 here, against 4e-11 before).
+                assert!(rel(&rp, &rf) <= 1e-6, "miss {:e}", rel(&rp, &rf));
+            }
+        }
+    }
+}
+
+#[test]
 fn degenerate_geometry_errors() {
     let r0 = v(1.0e6, 2.0e5, -3.0e5);
     let hint = v(0.0, 0.0, 1.0);

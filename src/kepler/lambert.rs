@@ -386,7 +386,16 @@ impl Geometry {
             let y = rho.sqrt();
             let g = x * z - lambda * e;
             let d = if e < 0.0 {
-                n as f64 * PI + g.clamp(-1.0, 1.0).acos()
+                // acos(g) as atan2(sqrt(1 - g^2), g), with 1 - g^2 = -e (z - lambda x)^2
+                // exactly: acos loses half the digits near g = +-1 (here: lambda near -1, the
+                // 360 deg limit between almost equal radii), atan2 does not. z - lambda x =
+                // (1 - lambda^2) / (z + lambda x) where the difference would cancel.
+                let zlx = if lambda * x > 0.0 {
+                    (1.0 - k) / (z + lambda * x)
+                } else {
+                    z - lambda * x
+                };
+                n as f64 * PI + (y * zlx).atan2(g)
             } else {
                 let f = y * (z - lambda * x);
                 (f + g).ln()
@@ -729,6 +738,25 @@ mod tests {
                 .contains("up")
         );
         assert_eq!(Direction::default(), Direction::Prograde);
+    }
+
+    #[test]
+    fn lancaster_keeps_its_digits_near_lambda_minus_one() {
+        // 360 deg between radii 0.4 km apart (lambda = -1 + 1.1e-7): Lancaster's form, used
+        // away from x = 1, must agree with Lagrange's to rounding where Lagrange's is well
+        // conditioned (lambda^2 (1 - x^2) away from 1, so not near x = 0); with acos it was
+        // off by 4e-11.
+        let r0 = Vector3::new(-244843.01497374475, -1770179.8383982861, 968382.8022865165);
+        let rf = Vector3::new(-244843.06915342162, -1770180.2301095696, 968383.0165734845);
+        let hint = Vector3::new(-0.0653128405844143, -0.471939969565024, -0.8792081084599704);
+        let g = Geometry::new(1.26686534e8, &r0, &rf, Direction::Retrograde, Some(&hint)).unwrap();
+        assert!(g.lambda < -0.9999998);
+        for x in [-0.9, -0.7070856457120391, -0.5, 0.5, 0.75] {
+            for n in [0, 1, 3] {
+                let (a, b) = (g.tof(x, n), g.tof_lagrange(x, n));
+                assert!((a - b).abs() <= 4e-15 * b, "x {x} n {n}: {a} vs {b}");
+            }
+        }
     }
 
     #[test]
