@@ -306,3 +306,211 @@ fn monte_carlo_totals_are_prefix_sums_with_the_fixed_cost_added() {
     // A method is never "breaking even" with itself.
     assert_eq!(break_even(&rows, Method::Sn, Method::Sn), None);
 }
+
+#[test]
+fn stress_legs_lie_exactly_at_180_and_360_deg_with_known_solutions() {
+    use j2lambert::bench::stress::{KNOWN_MISS_KM, StressAngle, stress_case_at};
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    for angle in StressAngle::ALL {
+        for n in [0, 1] {
+            for k in 0..3 {
+                let s = stress_case_at(&body, &ranges, angle, n, 11, k);
+                // Deterministic, and apart from the per-N cases of the same (N, k).
+                assert_eq!(s, stress_case_at(&body, &ranges, angle, n, 11, k));
+                assert_ne!(
+                    s.case.leg.r0,
+                    bench::case_at(&body, &ranges, n, 11, k).leg.r0
+                );
+                let leg = &s.case.leg;
+                assert_eq!(s.angle, angle);
+                assert_eq!(leg.revs, n);
+                assert!(leg.validate().is_ok());
+                let theta = leg.r0.cross(&leg.rf).norm().atan2(leg.r0.dot(&leg.rf));
+                let want = match angle {
+                    StressAngle::Deg180 => std::f64::consts::PI,
+                    StressAngle::Deg360 => 0.0,
+                };
+                assert!(
+                    (theta - want).abs() < 1e-9,
+                    "{angle:?} N {n} k {k}: angle {theta} rad"
+                );
+                // The normal is the known solution's unit angular momentum.
+                let normal = leg.normal.expect("stress legs carry the normal");
+                let h = leg.r0.cross(&s.case.v0_true);
+                assert!((normal - h / h.norm()).norm() < 1e-12);
+                // tof: half a turn or a whole turn beyond N periods (J2 shifts it a little).
+                let periods = leg.tof_s / s.case.period_s - n as f64;
+                assert!(periods > 0.0 && periods < 1.1, "tof / T - N = {periods}");
+                if angle == StressAngle::Deg360 {
+                    assert!((periods - 1.0).abs() < 0.05, "tof / T - N = {periods}");
+                }
+                let end = propagate(
+                    &body,
+                    &State::new(leg.r0, s.case.v0_true),
+                    leg.tof_s,
+                    &PropagationOptions::default(),
+                )
+                .unwrap();
+                let miss = (end.state.r - leg.rf).norm();
+                assert!(
+                    miss < 10.0 * KNOWN_MISS_KM,
+                    "known solution misses by {miss} km"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn a_small_stress_run_gives_a_row_per_angle_n_and_method() {
+    use j2lambert::bench::stress::{StressAngle, StressConfig, run_cases, summarize_stress};
+    let lib = j2lambert::learn::library::ModelLibrary::builtin();
+    let model = lib.get("jupiter").map(|e| &e.guess);
+    let config = StressConfig {
+        body: jupiter(),
+        ranges: model.unwrap().ranges.clone(),
+        revs: vec![0, 1],
+        cases_per_rev: 3,
+        methods: Method::ALL.to_vec(),
+        seed: 3,
+        solve: SolveOptions::default(),
+    };
+    let ticks = std::sync::atomic::AtomicUsize::new(0);
+    let results = run_cases(&config, model, &|| {
+        ticks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    });
+    assert_eq!(ticks.into_inner(), 12);
+    assert_eq!(results.len(), 12);
+    for r in &results {
+        for o in &r.result.outcomes {
+            if o.converged {
+                assert!(
+                    o.miss_km < config.solve.tol_km,
+                    "{:?} {} converged with miss {} km",
+                    r.angle,
+                    o.method,
+                    o.miss_km
+                );
+            }
+        }
+    }
+    let rows = summarize_stress(&results, &config.revs, &config.methods);
+    assert_eq!(rows.len(), 2 * 2 * 4);
+    let mut i = 0;
+    for angle in StressAngle::ALL {
+        for n in [0, 1] {
+            for &m in Method::ALL {
+                let r = &rows[i];
+                i += 1;
+                assert_eq!(
+                    (r.angle_deg, r.row.revs, r.row.method),
+                    (angle.degrees(), n, m)
+                );
+                assert_eq!(r.row.cases, 3);
+                assert!((0.0..=1.0).contains(&r.row.convergence_ratio));
+                assert!(r.known_solution_ratio <= r.row.convergence_ratio);
+                assert!(r.impact_ratio <= r.row.convergence_ratio);
+                assert!(r.row.mean_seconds > 0.0 && r.row.median_propagation_equivalents > 0.0);
+                assert!(r.row.mean_propagations >= 1.0);
+            }
+        }
+    }
+    // sn converges on every 180 deg leg of this run (the known solution is near its start).
+    for r in rows
+        .iter()
+        .filter(|r| r.angle_deg == 180 && r.row.method == Method::Sn)
+    {
+        assert_eq!(r.row.convergence_ratio, 1.0, "{r:?}");
+        assert_eq!(r.known_solution_ratio, 1.0, "{r:?}");
+    }
+}
+
+#[test]
+fn cli_stress_writes_stress_rows_to_json_and_csv() {
+    use j2lambert::cli::bench::STRESS_CSV_COLUMNS;
+    let dir = temp_dir("stress");
+    let home = dir.join("home");
+    std::fs::create_dir_all(&home).unwrap();
+    let (jf, cf) = (dir.join("s.json"), dir.join("s.csv"));
+    let out = j2l(
+        &[
+            "bench",
+            "--stress",
+            "--cases-per-rev",
+            "2",
+            "--revs",
+            "0,1",
+            "--methods",
+            "sn,hl",
+            "--json",
+            jf.to_str().unwrap(),
+            "--csv",
+            cf.to_str().unwrap(),
+        ],
+        &home,
+    );
+    assert!(
+        out.status.success(),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains("the paper's DNN (not measured here)"),
+        "{text}"
+    );
+    assert!(
+        text.contains("0.024 s") && text.contains("0.029 s"),
+        "{text}"
+    );
+    assert!(text.contains("angle") && text.contains("known"), "{text}");
+
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&jf).unwrap()).unwrap();
+    assert!(
+        j.get("rows").is_none(),
+        "the per-N rows are not run with --stress"
+    );
+    assert_eq!(
+        j["paper_stress"]["seconds_180deg_0rev"].as_f64(),
+        Some(0.024)
+    );
+    assert_eq!(
+        j["paper_stress"]["seconds_360deg_0rev"].as_f64(),
+        Some(0.029)
+    );
+    assert_eq!(j["stress"]["cases_per_rev"].as_u64(), Some(2));
+    let rows = j["stress_rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2 * 2 * 2);
+    for r in rows {
+        for k in STRESS_CSV_COLUMNS {
+            assert!(r.get(*k).is_some(), "stress row lacks {k}: {r}");
+        }
+        assert!([180, 360].contains(&r["angle_deg"].as_u64().unwrap()));
+        assert_eq!(r["cases"].as_u64(), Some(2));
+    }
+    let angles: Vec<u64> = rows
+        .iter()
+        .map(|r| r["angle_deg"].as_u64().unwrap())
+        .collect();
+    assert_eq!(angles, [180, 180, 180, 180, 360, 360, 360, 360]);
+
+    let csv = std::fs::read_to_string(&cf).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(lines.len(), 1 + rows.len());
+    assert_eq!(lines[0].split(',').collect::<Vec<_>>(), STRESS_CSV_COLUMNS);
+    assert!(lines[1].starts_with("180,sn,0,2,"));
+    assert!(
+        lines
+            .iter()
+            .all(|l| l.split(',').count() == STRESS_CSV_COLUMNS.len())
+    );
+
+    // --stress and --monte-carlo do not go together.
+    let out = j2l(&["bench", "--stress", "--monte-carlo", "10"], &home);
+    assert!(!out.status.success());
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert!(e.contains("--stress") && e.contains("--monte-carlo"), "{e}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -19,6 +19,9 @@
 //! [`Solution::seconds`]. A case's propagation-equivalent is a solve's seconds over the time
 //! of one plain J2 propagation of the same leg from the true v0 at the default tolerance, the
 //! minimum of [`PROPAGATION_REPEATS`] runs, measured on the same thread just before.
+//!
+//! [`monte_carlo`] holds the paper's Fig. 12 totals (`bench --monte-carlo`), [`stress`] its
+//! Fig. 13 stress cases at exactly 180 and 360 deg (`bench --stress`).
 
 use crate::Vector3;
 use crate::body::Body;
@@ -99,6 +102,7 @@ pub fn draw_case(rng: &mut Rng, body: &Body, ranges: &SampleRanges, revs: u32) -
 }
 
 pub mod monte_carlo;
+pub mod stress;
 
 /// The stream index of leg `i` of the Monte Carlo sequence (apart from every per-N case).
 pub fn case_mc(i: usize) -> u64 {
@@ -191,16 +195,26 @@ pub struct Outcome {
     pub propagations: usize,
     /// Wall-clock seconds of the solve.
     pub seconds: f64,
+    /// The verified miss of the returned v0, km (infinite when the solve could not start).
+    pub miss_km: f64,
+    /// |v0 - v0_true| of the returned v0, km/s (infinite when the solve could not start): near
+    /// 0 when the method found the case's own solution, not another one.
+    pub v0_error_km_s: f64,
+    /// Whether the returned v0's arc passes below the body's reference radius.
+    pub impact: bool,
 }
 
 impl Outcome {
-    fn from_solution(s: &Solution) -> Outcome {
+    fn from_solution(s: &Solution, v0_true: &Vector3<f64>) -> Outcome {
         Outcome {
             method: s.method,
             converged: s.converged,
             iterations: s.iterations,
             propagations: s.propagations + s.stm_propagations,
             seconds: s.seconds,
+            miss_km: s.miss_km,
+            v0_error_km_s: (s.v0 - v0_true).norm(),
+            impact: s.impact,
         }
     }
 }
@@ -237,13 +251,16 @@ pub fn run_case(
         .map(|&m| {
             let t = Instant::now();
             match solve_with_model(&case.leg, m, opts, model) {
-                Ok(s) => Outcome::from_solution(&s),
+                Ok(s) => Outcome::from_solution(&s, &case.v0_true),
                 Err(_) => Outcome {
                     method: m,
                     converged: false,
                     iterations: 0,
                     propagations: 0,
                     seconds: t.elapsed().as_secs_f64(),
+                    miss_km: f64::INFINITY,
+                    v0_error_km_s: f64::INFINITY,
+                    impact: false,
                 },
             }
         })

@@ -1,10 +1,13 @@
 //! `j2lambert bench`: every method on random legs with known solutions (Yang et al. 2022,
 //! Sec. V.B), one table row per revolution count and method, the paper's numbers beside them,
-//! and the same rows as JSON (`--json FILE`) or CSV (`--csv FILE`).
+//! and the same rows as JSON (`--json FILE`) or CSV (`--csv FILE`). `--monte-carlo` runs the
+//! paper's Fig. 12 instead, `--stress` its Fig. 13 (transfer angles of exactly 180 and 360 deg,
+//! [`crate::bench::stress`]).
 
 use super::models::ModelArgs;
 use super::output::print_text;
 use super::parse;
+use crate::bench::stress::{self, PAPER_STRESS, StressConfig, StressRow};
 use crate::bench::{self, Config, DEFAULT_SEED, PAPER, Row};
 use crate::body::Body;
 use crate::learn::ranges::SampleRanges;
@@ -18,9 +21,10 @@ pub struct Args {
     /// Central body (built-in name).
     #[arg(long, default_value = "jupiter", value_parser = parse::body)]
     pub body: Body,
-    /// Cases per revolution count.
-    #[arg(long, default_value_t = 1000)]
-    pub cases_per_rev: usize,
+    /// Cases per revolution count [default: 1000; with --stress 100 per revolution count and
+    /// angle].
+    #[arg(long)]
+    pub cases_per_rev: Option<usize>,
     /// Revolution counts: 0..=10, 0..10, 3 or 0,2,5.
     #[arg(long, default_value = "0..=10", value_parser = revs)]
     pub revs: Revs,
@@ -44,6 +48,11 @@ pub struct Args {
     /// training time from the model's metadata, e.g. 1000,5000,10000,100000.
     #[arg(long, value_parser = counts)]
     pub monte_carlo: Option<Counts>,
+    /// Instead of the per-N table, the paper's stress cases (Fig. 13): transfer angles of
+    /// exactly 180 and 360 deg plus N revolutions, the departure orbit's normal supplied, each
+    /// leg with a known J2 solution; one row per angle, N and method.
+    #[arg(long, conflicts_with = "monte_carlo")]
+    pub stress: bool,
     #[command(flatten)]
     pub models: ModelArgs,
 }
@@ -169,10 +178,15 @@ pub const CSV_COLUMNS: &[&str] = &[
 
 /// The rows as CSV with a header; missing or non-finite numbers are empty fields.
 pub fn report_csv(rows: &[Row]) -> String {
-    let mut s = CSV_COLUMNS.join(",") + "\n";
+    csv(CSV_COLUMNS, rows)
+}
+
+/// `columns` of each row's JSON form, with a header.
+fn csv<T: serde::Serialize>(columns: &[&str], rows: &[T]) -> String {
+    let mut s = columns.join(",") + "\n";
     for r in rows {
         let v = serde_json::to_value(r).expect("a row serialises");
-        let fields: Vec<String> = CSV_COLUMNS
+        let fields: Vec<String> = columns
             .iter()
             .map(|k| match &v[*k] {
                 serde_json::Value::String(x) => x.clone(),
@@ -304,7 +318,7 @@ pub fn paper_text() -> String {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if args.cases_per_rev == 0 {
+    if args.cases_per_rev == Some(0) {
         anyhow::bail!("--cases-per-rev must be at least 1, got 0");
     }
     if let Some(p) = &args.json {
@@ -325,11 +339,25 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(c) = &args.monte_carlo {
         return run_monte_carlo(args, &c.0, &pool, model, &ranges, entry.is_some());
     }
+    let model_line = match entry {
+        Some(e) => format!(
+            "model {} ({}); orbits in its sample ranges\n",
+            e.name, e.source
+        ),
+        None => format!(
+            "no model for {}: fast and dnn start from the Keplerian guess; orbits in the \
+             default ranges\n",
+            args.body.name
+        ),
+    };
+    if args.stress {
+        return run_stress(args, &pool, model, ranges, &model_line);
+    }
     let config = Config {
         body: args.body.clone(),
         ranges,
         revs: args.revs.0.clone(),
-        cases_per_rev: args.cases_per_rev,
+        cases_per_rev: args.cases_per_rev.unwrap_or(1000),
         methods: args.methods.0.clone(),
         seed: args.seed,
         solve: SolveOptions::default(),
@@ -350,22 +378,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         pool.current_num_threads(),
         wall
     );
-    s += &match entry {
-        Some(e) => format!(
-            "model {} ({}); orbits in its sample ranges\n",
-            e.name, e.source
-        ),
-        None => format!(
-            "no model for {}: fast and dnn start from the Keplerian guess; orbits in the \
-             default ranges\n",
-            args.body.name
-        ),
-    };
-    s += &format!(
-        "machine: {} cores, {}\n",
-        cores(),
-        cpu_model().unwrap_or_else(|| "CPU model unknown".to_string())
-    );
+    s += &model_line;
+    s += &machine_line();
     s += "conv: converged (verified) / cases; PE: solve time over one plain J2 propagation of \
           the leg; /sn, /hl: mean time over that method's at the same N\n\n";
     s += &table(&rows);
@@ -377,6 +391,225 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     }
     if let Some(p) = &args.csv {
         write_atomic("--csv", p, &report_csv(&rows))?;
+    }
+    Ok(())
+}
+
+fn machine_line() -> String {
+    format!(
+        "machine: {} cores, {}\n",
+        cores(),
+        cpu_model().unwrap_or_else(|| "CPU model unknown".to_string())
+    )
+}
+
+/// The stress CSV columns, in order (the JSON keys of a stress row).
+pub const STRESS_CSV_COLUMNS: &[&str] = &[
+    "angle_deg",
+    "method",
+    "revs",
+    "cases",
+    "convergence_ratio",
+    "known_solution_ratio",
+    "impact_ratio",
+    "mean_iterations",
+    "mean_propagations",
+    "mean_seconds",
+    "median_seconds",
+    "p95_seconds",
+    "seconds_per_iteration",
+    "median_propagation_equivalents",
+    "mean_propagation_equivalents",
+    "time_over_sn",
+    "time_over_hl",
+];
+
+/// The `bench --stress --json` document: machine, the paper's numbers (all of them, and its
+/// stress statement), the run's settings and the stress rows.
+pub fn stress_json(rows: &[StressRow], cases_per_rev: usize, seed: u64) -> serde_json::Value {
+    serde_json::json!({
+        "machine": machine_json(),
+        "paper": PAPER,
+        "paper_stress": PAPER_STRESS,
+        "stress": {
+            "cases_per_rev": cases_per_rev,
+            "seed": seed,
+            "known_v0_km_s": stress::KNOWN_V0_KM_S,
+            "known_miss_km": stress::KNOWN_MISS_KM,
+        },
+        "stress_rows": rows,
+    })
+}
+
+/// The stress rows as CSV with a header (empty fields for `null`).
+pub fn stress_csv(rows: &[StressRow]) -> String {
+    csv(STRESS_CSV_COLUMNS, rows)
+}
+
+/// The aligned table of stress rows.
+pub fn stress_table(rows: &[StressRow]) -> String {
+    let mut s = format!(
+        "{:>5} {:>3} {:<6} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} \
+         {:>8} {:>8} {:>8}\n",
+        "angle",
+        "N",
+        "method",
+        "cases",
+        "conv",
+        "known",
+        "impact",
+        "iter",
+        "props",
+        "mean s",
+        "median s",
+        "p95 s",
+        "s/iter",
+        "PE med",
+        "PE mean",
+        "/sn",
+        "/hl"
+    );
+    for sr in rows {
+        let r = &sr.row;
+        s += &format!(
+            "{:>5} {:>3} {:<6} {:>6} {} {} {} {} {} {} {} {} {} {} {} {} {}\n",
+            sr.angle_deg,
+            r.revs,
+            r.method.to_string(),
+            r.cases,
+            fmt_num(r.convergence_ratio, 6, 3),
+            fmt_num(sr.known_solution_ratio, 6, 3),
+            fmt_num(sr.impact_ratio, 6, 3),
+            fmt_num(r.mean_iterations, 8, 1),
+            fmt_num(r.mean_propagations, 8, 1),
+            fmt_sci(r.mean_seconds, 10),
+            fmt_sci(r.median_seconds, 10),
+            fmt_sci(r.p95_seconds, 10),
+            fmt_sci(r.seconds_per_iteration, 10),
+            fmt_num(r.median_propagation_equivalents, 8, 1),
+            fmt_num(r.mean_propagation_equivalents, 8, 1),
+            fmt_num(r.time_over_sn.unwrap_or(f64::NAN), 8, 3),
+            fmt_num(r.time_over_hl.unwrap_or(f64::NAN), 8, 3),
+        );
+    }
+    s
+}
+
+/// The paper's stress numbers beside ours at 0 revolutions, labelled apart.
+pub fn stress_paper_text(rows: &[StressRow]) -> String {
+    let p = &PAPER_STRESS;
+    let cell = |angle: u32, m: Method| {
+        rows.iter()
+            .find(|r| r.angle_deg == angle && r.row.revs == 0 && r.row.method == m)
+            .map(|r| {
+                format!(
+                    "{} s, conv {}",
+                    fmt_sci(r.row.mean_seconds, 9).trim(),
+                    fmt_num(r.row.convergence_ratio, 5, 3).trim()
+                )
+            })
+    };
+    let mut s = format!(
+        "0 revolutions, mean seconds per solve and convergence ratio:\n{:<36} {:<24} {:<24}\n",
+        "", "180 deg", "360 deg"
+    );
+    s += &format!(
+        "{:<36} {:<24} {:<24}\n",
+        format!(
+            "the paper's {} (not measured here)",
+            p.method.to_uppercase()
+        ),
+        format!("{} s, all converge", p.seconds_180deg_0rev),
+        format!("{} s, all converge", p.seconds_360deg_0rev),
+    );
+    let mut methods: Vec<Method> = Vec::new();
+    for r in rows {
+        if !methods.contains(&r.row.method) {
+            methods.push(r.row.method);
+        }
+    }
+    for m in methods {
+        if let (Some(a), Some(b)) = (cell(180, m), cell(360, m)) {
+            s += &format!("{:<36} {a:<24} {b:<24}\n", format!("ours: {m}"));
+        }
+    }
+    s += &format!(
+        "\nThe paper's stress cases (not measured here) — {}, {}, {} method, {} tests per N and \
+         angle: {} s (180 deg) and {} s (360 deg) at 0 revolutions; {}; {}.\n",
+        p.source,
+        p.body,
+        p.method.to_uppercase(),
+        p.cases_per_rev,
+        p.seconds_180deg_0rev,
+        p.seconds_360deg_0rev,
+        p.convergence,
+        p.trend
+    );
+    s
+}
+
+/// `bench --stress`: the stress table, the paper's stress numbers and, with `--json`/`--csv`,
+/// the stress rows.
+fn run_stress(
+    args: &Args,
+    pool: &rayon::ThreadPool,
+    model: Option<&crate::learn::igg::GuessModel>,
+    ranges: SampleRanges,
+    model_line: &str,
+) -> anyhow::Result<()> {
+    let config = StressConfig {
+        body: args.body.clone(),
+        ranges,
+        revs: args.revs.0.clone(),
+        cases_per_rev: args.cases_per_rev.unwrap_or(stress::DEFAULT_CASES_PER_REV),
+        methods: args.methods.0.clone(),
+        seed: args.seed,
+        solve: SolveOptions::default(),
+    };
+    let total = (stress::StressAngle::ALL.len() * config.revs.len() * config.cases_per_rev) as u64;
+    let pb = super::progress::bar(total, "stress");
+    let start = Instant::now();
+    let rows = pool.install(|| stress::run(&config, model, &|| pb.inc(1)));
+    pb.finish_and_clear();
+    let wall = start.elapsed().as_secs_f64();
+
+    let mut s = format!(
+        "body {}  stress cases: transfer angle exactly 180 and 360 deg + N revolutions, normal \
+         supplied  {} cases per N and angle  seed {}  tolerance {} km  threads {}  wall {:.2} s\n",
+        args.body.name,
+        config.cases_per_rev,
+        config.seed,
+        config.solve.tol_km,
+        pool.current_num_threads(),
+        wall
+    );
+    s += model_line;
+    s += &machine_line();
+    s += &format!(
+        "each leg has a known J2 solution v0_true (a drawn orbit turned about r0 until J2 \
+         brings it exactly onto the line of r0). conv: converged (verified) / cases; known: \
+         converged to v0_true (within {} km/s) / cases; impact: converged to an arc through \
+         the body / cases; PE: solve time over one plain J2 propagation of the leg from \
+         v0_true; /sn, /hl: mean time over that method's at the same angle and N. At 360 deg \
+         the Keplerian start is rectilinear (the only conic between two radii on one ray).\n\n",
+        stress::KNOWN_V0_KM_S
+    );
+    s += &stress_table(&rows);
+    s += "\n";
+    s += &stress_paper_text(&rows);
+    print_text(&s)?;
+    if let Some(p) = &args.json {
+        write_atomic(
+            "--json",
+            p,
+            &format!(
+                "{}\n",
+                stress_json(&rows, config.cases_per_rev, config.seed)
+            ),
+        )?;
+    }
+    if let Some(p) = &args.csv {
+        write_atomic("--csv", p, &stress_csv(&rows))?;
     }
     Ok(())
 }
