@@ -64,14 +64,12 @@ fn every_shipped_scenario_loads_plans_and_solves_with_verified_solutions() {
             }
         }
         assert!(verified > 0, "{stem}: nothing converged");
-        if stem != "stress-180-360" {
-            for r in &results {
-                assert!(
-                    r.best().is_some(),
-                    "{stem} {}: no variant converged",
-                    r.name
-                );
-            }
+        for r in &results {
+            assert!(
+                r.best().is_some(),
+                "{stem} {}: no variant converged",
+                r.name
+            );
         }
     }
 }

@@ -57,13 +57,15 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
     assert_eq!(s.converged, s.miss_km < opts.tol_km);
     if s.converged {
         // A converged solution carries a message only to warn: an impact, a missing or
-        // out-of-range network, or fast's fallback to finite differences.
+        // out-of-range network, or fast's hand-overs between its stages.
         let note = s.message.as_deref().unwrap_or("");
         assert!(
             s.message.is_none()
                 || s.impact
                 || note.contains("network")
-                || note.contains("fell back"),
+                || note.contains("fell back")
+                || note.contains("continued with")
+                || note.contains("started from"),
             "{:?}",
             s.message
         );

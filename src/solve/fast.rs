@@ -1,33 +1,45 @@
-//! `fast`: j2lambert's default — the network's guess (the same IGG as `dnn`), corrected by a
-//! virtual-target iteration whose early iterates are propagated at looser tolerances.
+//! `fast`: j2lambert's default — a virtual-target iteration from the Keplerian solution whose
+//! early iterates are propagated at looser tolerances, with the network's guess, Newton, `hl`
+//! and J2 continuation as fallbacks.
+//!
+//! Why it does not start from the network's guess, as `dnn` does: the first propagation,
+//! of the Keplerian solution v_d, gives its J2 miss drf, and one virtual-target step from it
+//! (the Keplerian solution to the aim point rf + drf: one Lambert solve, ~0.7 µs) misses by a
+//! median 0.05 km at N = 0 to 34 km at N = 10 on random Jupiter legs, against 13 km to 819 km
+//! for the network's guess made from the same drf (8 µs), which is better on 0.5–5 % of legs
+//! only; the two-body linear correction that the network takes as an input (dv2-lin) is also
+//! better than its output (`cargo run --release --example start_quality`). So the network
+//! only seeds a fallback, and `fast` beats `dnn` by about 3x.
 //!
 //! Stages (costs in plain-propagation equivalents, PE: the time of one J2 propagation of the
-//! leg at the leg's tolerance; measured with `examples/solver_stats.rs`, see the README):
-//! 1. The Keplerian solution is propagated once at [`GUESS_REL_TOL`] (~0.3 PE) to give the
-//!    network its input, the miss drf; the network needs drf to ~1 %, not to a metre.
-//! 2. Virtual target ([`virtual_target`]), as in `hl` but with the full step: the aim point
-//!    starts at the two-body arrival of the guess (so its Keplerian solution is the guess), each
-//!    iterate costs one Keplerian solve and one propagation, and the aim moves against the
-//!    deviation through an aim Jacobian that starts as the identity and is refined by Broyden's
-//!    update. It contracts the miss ~100–300x per iteration on the paper's Jupiter legs, so
-//!    from the network's ~10–1000 km two or three iterations reach a metre.
-//! 3. Inexact propagation: an iterate whose miss will be hundreds of km does not need a 1e-12
+//! leg at the leg's tolerance; measured with `j2lambert bench`, see the README):
+//! 1. The Keplerian solution is propagated at [`FIRST_REL_TOL`] (~0.4 PE).
+//! 2. Virtual target ([`virtual_target`]), as in `hl` but with the full step: each iterate
+//!    costs one Keplerian solve and one propagation, and the aim moves against the deviation
+//!    through an aim Jacobian that starts as the identity and is refined by Broyden's update.
+//!    The first step leaves ~(N + 1) x [`VT_RATIO_PER_REV`] of the Keplerian miss; later ones
+//!    contract more, so two to four iterations reach a metre.
+//! 3. Inexact propagation: an iterate whose miss will be km does not need a 1e-12
 //!    propagation. Each one's relative tolerance is chosen so that its expected error (about
-//!    [`ERROR_GAIN`] x rel_tol x |rf| x (N + 1) / 11) is a tenth of the miss expected there (DOP853's cost falls
-//!    as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the expectation is re-measured
-//!    tighter, and only the last iterate is propagated at the leg's tolerance — that
-//!    propagation is also the verification.
-//! 4. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
+//!    [`ERROR_GAIN`] x rel_tol x |rf| x (N + 1) / 11) is a tenth of the miss expected there
+//!    (DOP853's cost falls as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the
+//!    expectation is re-measured tighter, and only the last iterate is propagated at the
+//!    leg's tolerance — that propagation is also the verification.
+//! 4. Degenerate geometry: within [`NEAR_DEGENERATE_SIN`] of 0/180/360 degrees a moved aim
+//!    point swings the Keplerian plane, so the virtual target is skipped; when rf lies on
+//!    r0's ray (360 degrees), where the Keplerian solution is a radial line through the
+//!    centre, the start is the orbit of period tof / (N + 1) tangential at r0 in the normal's
+//!    plane ([`full_turn_start`]).
+//! 5. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
 //!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
 //!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
 //!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
-//!    falls back to forward-difference Newton at the leg's tolerance (the `dnn` correction).
-//!    If even that fails, `hl`'s damped homotopy runs from the Keplerian solution. Each
-//!    hand-over is said in the message.
-//!
-//! Without a model for the leg's body it starts from the Keplerian guess and says so.
+//!    falls back to forward-difference Newton at the leg's tolerance from the best iterate,
+//!    then from the network's guess (when the body has a model), then from the Keplerian
+//!    solution; if even that fails, `hl`'s damped homotopy, then J2 continuation
+//!    ([`super::continuation`]). Each hand-over is said in the message.
 
-use super::guess::{network_start, with_note};
+use super::guess::{corrected_start, usable_model, with_note};
 use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop};
 use super::{Leg, Method, Solution, SolveError, SolveOptions};
 use crate::Vector3;
@@ -44,11 +56,17 @@ pub const VT_MAX_RATIO: f64 = 0.5;
 pub const BROYDEN_CAP: usize = 40;
 /// Steps that reduce the miss by less than half before falling back.
 pub const MAX_STALLS: usize = 4;
-/// Relative tolerance of the propagation of the Keplerian guess that feeds the network.
-pub const GUESS_REL_TOL: f64 = 1e-8;
-/// The network guess's miss is expected to be this fraction of the Keplerian one (measured
-/// medians: 0.03–0.12 of it at N = 0–9; `j2lambert validate`).
-pub const FIRST_EXPECTED_FRACTION: f64 = 0.05;
+/// Relative tolerance of the first propagation, of the Keplerian solution: its deviation is
+/// the first virtual-target step, whose result misses by ~(N + 1) x 5e-4 of it.
+pub const FIRST_REL_TOL: f64 = 1e-9;
+/// Below this sine of the transfer angle (about 1.1 degrees from 0, 180 or 360) the virtual
+/// target is skipped for Broyden on v0.
+pub const NEAR_DEGENERATE_SIN: f64 = 0.02;
+
+/// One virtual-target step from the Keplerian solution leaves about this fraction of its
+/// miss per revolution of the leg (measured medians on random Jupiter legs: 2.4e-4 at N = 0,
+/// 2.7e-3 at N = 5, 5.3e-3 at N = 10; `examples/start_quality.rs`).
+pub const VT_RATIO_PER_REV: f64 = 5e-4;
 /// Loosest relative tolerance used for an iterate.
 pub const LOOSEST_REL_TOL: f64 = 1e-7;
 /// Position error of a propagation over its rel_tol and |rf| (measured: 1.3e-3 km at 1e-12 on
@@ -63,31 +81,51 @@ pub fn solve(
 ) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
-    let guess_prop = loosened(&opts.propagation, GUESS_REL_TOL);
-    let start = match network_start(&mut sh, kep.v0, model, guess_prop) {
-        Ok(s) => s,
+    let full_turn = full_turn_start(leg);
+    sh.iteration_propagation = loosened(&opts.propagation, FIRST_REL_TOL);
+    let mut first = sh.evaluate(full_turn.unwrap_or(kep.v0));
+    // A miss not far above this propagation's own error (J2 = 0, or a tiny J2 effect) says
+    // little: measure it again at the tolerance it calls for.
+    let scale = error_scale_km(leg);
+    if let Ok(it) = &first
+        && it.miss_km < 10.0 * ERROR_GAIN * FIRST_REL_TOL * scale
+    {
+        first = remeasure(&mut sh, &it.clone(), scale);
+    }
+    let first = match first {
+        Ok(it) => it,
         Err(stop) => return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop)),
     };
-    let kepler_miss = sh.best().map_or(f64::INFINITY, |b| b.miss_km);
-    let first_expected = if start.v0 != kep.v0 {
-        FIRST_EXPECTED_FRACTION * kepler_miss
-    } else {
-        kepler_miss
-    };
+    sh.record(first.miss_km);
     let cap = opts.cap(Method::Fast);
-    let (stop, fallback) = match virtual_target(&mut sh, start.v0, first_expected, cap) {
+    let vt = if full_turn.is_some() {
+        Err(
+            "rf lies on r0's ray (a 360-degree transfer, whose Keplerian solution is a radial \
+             line): started from the orbit of period tof / (N + 1) tangential at r0"
+                .to_string(),
+        )
+    } else if near_degenerate(leg) {
+        Err(
+            "r0 and rf are nearly (anti-)parallel, where the virtual target swings the transfer \
+             plane"
+                .to_string(),
+        )
+    } else {
+        virtual_target(&mut sh, first.clone(), cap)
+    };
+    let (stop, fallback) = match vt {
         Ok(stop) => (stop, None),
         Err(why) => {
             let (from, expected) = sh
                 .best()
-                .map_or((start.v0, first_expected), |b| (b.v0, b.miss_km));
-            let (stop, note) = broyden(&mut sh, from, expected, cap, kep.v0);
+                .map_or((kep.v0, first.miss_km), |b| (b.v0, b.miss_km));
+            let network = network_fallback(leg, model, kep.v0, &first);
+            let (stop, note) = broyden(&mut sh, from, expected, cap, kep.v0, network);
             let note = with_note(Some(format!("{why}: continued with Broyden")), note);
             (stop, note)
         }
     };
-    let mut sol = sh.finish(Method::Fast, kep.v0, start.v0, stop);
-    sol.message = with_note(sol.message, start.note);
+    let mut sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
     sol.message = with_note(sol.message, fallback);
     if !sol.converged {
         return Ok(fall_back_to_hl(leg, opts, sol));
@@ -95,17 +133,97 @@ pub fn solve(
     Ok(sol)
 }
 
+/// The network's guess from the Keplerian iterate's miss (no extra propagation), as a
+/// fallback start; `None` without a usable model.
+fn network_fallback(
+    leg: &Leg,
+    model: Option<&GuessModel>,
+    v_d: Vector3<f64>,
+    kepler: &Iterate,
+) -> Option<Vector3<f64>> {
+    let model = usable_model(leg, model).ok()?;
+    let start = corrected_start(leg, model, v_d, -kepler.deviation);
+    (start.v0 != v_d).then_some(start.v0)
+}
+
+/// For a leg whose rf lies on r0's ray (within [`NEAR_DEGENERATE_SIN`]), where the only
+/// Keplerian transfer between different radii after whole turns is a radial line: the orbits
+/// through r0 with period tof / (N + 1) in the plane of the leg's normal, one per flight-path
+/// angle of `angles_deg` (they all return to r0 under two-body motion; J2 picks among them).
+/// `None` for other legs, or when no bound orbit has that period at r0.
+fn full_turn_starts(leg: &Leg, angles_deg: &[f64]) -> Option<Vec<Vector3<f64>>> {
+    if !near_degenerate(leg) || leg.r0.dot(&leg.rf) <= 0.0 {
+        return None;
+    }
+    let n = leg
+        .normal
+        .unwrap_or_else(|| leg.r0.cross(&leg.rf))
+        .try_normalize(0.0)?;
+    let mu = leg.body.mu_km3_s2;
+    let period = leg.tof_s / (leg.revs as f64 + 1.0);
+    let a = (mu * (period / std::f64::consts::TAU).powi(2)).cbrt();
+    let r = leg.r0.norm();
+    let v2 = mu * (2.0 / r - 1.0 / a);
+    if v2 <= 0.0 {
+        return None;
+    }
+    let sense = match leg.direction {
+        crate::kepler::Direction::Prograde => n.z.signum(),
+        crate::kepler::Direction::Retrograde => -n.z.signum(),
+    };
+    let n = if sense < 0.0 { -n } else { n };
+    let r_hat = leg.r0 / r;
+    let t = n.cross(&r_hat).try_normalize(0.0)?;
+    Some(
+        angles_deg
+            .iter()
+            .map(|g: &f64| {
+                let (sg, cg) = g.to_radians().sin_cos();
+                (t * cg + r_hat * sg) * v2.sqrt()
+            })
+            .collect(),
+    )
+}
+
+/// The start of a 360-degree leg: the tangential candidate of [`full_turn_starts`].
+/// (Starting instead from the candidate with the smallest miss converged less often:
+/// 67/36/32/25/20 % of the stress legs at N = 0/1/2/5/10 against 84/53/54/44/30 %.)
+fn full_turn_start(leg: &Leg) -> Option<Vector3<f64>> {
+    full_turn_starts(leg, &[0.0])?.into_iter().next()
+}
+
+/// The expected miss ratio of the first virtual-target step on `leg`.
+fn vt_ratio_prior(leg: &Leg) -> f64 {
+    VT_RATIO_PER_REV * (leg.revs as f64 + 1.0)
+}
+
+/// Whether r0 and rf are within [`NEAR_DEGENERATE_SIN`] of (anti-)parallel, where moving the
+/// aim point swings the Keplerian plane and the virtual target does not contract.
+fn near_degenerate(leg: &Leg) -> bool {
+    leg.r0.normalize().cross(&leg.rf.normalize()).norm() < NEAR_DEGENERATE_SIN
+}
+
 /// Last resort when every full-step correction failed (measured: 3 of 800 random Jupiter legs
 /// at N = 5–10, all with Keplerian misses of 4e4–2e6 km, where `sn` fails too): the damped
-/// homotopy of `hl`, whose small first steps survive such starts. The result keeps fast's
-/// counts and time added to hl's, and says so; if hl fails as well, fast's own best is kept.
+/// homotopy of `hl`, whose small first steps survive such starts, then, if hl fails too, the
+/// J2 continuation of [`super::continuation`] (2 of 5500 legs of the default bench). The
+/// result keeps fast's counts and time added to the fallback's, and says so; if both fail,
+/// fast's own best is kept.
 fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution {
-    let Ok(h) = super::hl::solve(leg, opts) else {
-        return failed;
+    let hl = super::hl::solve(leg, opts).ok().filter(|h| h.converged);
+    let (h, how) = match hl {
+        Some(h) => (h, "fell back to hl from the Keplerian solution"),
+        None => {
+            let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
+            match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
+                Some(c) if c.converged => (
+                    c,
+                    "hl failed too: solved by J2 continuation from the Keplerian solution",
+                ),
+                _ => return failed,
+            }
+        }
     };
-    if !h.converged {
-        return failed;
-    }
     let mut residual_history = failed.residual_history;
     residual_history.extend(&h.residual_history);
     Solution {
@@ -120,7 +238,7 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
         message: with_note(
             h.message.clone(),
             Some(format!(
-                "fast's corrections stopped at {} km: fell back to hl from the Keplerian solution",
+                "fast's corrections stopped at {} km: {how}",
                 failed.miss_km
             )),
         ),
@@ -164,36 +282,39 @@ fn tolerance_for(
 /// guess itself), each iterate is propagated at the tolerance its expected miss needs, and the
 /// aim moves against the deviation. Ok(Converged) when verified at the leg's tolerance; Err(why)
 /// to hand over to [`broyden`] when the miss stops contracting or the aim becomes infeasible.
-fn virtual_target(
-    sh: &mut Shooter,
-    v_start: Vector3<f64>,
-    first_expected_km: f64,
-    cap: usize,
-) -> Result<Stop, String> {
+fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, String> {
     let leg = sh.leg;
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
     let scale = error_scale_km(leg);
     let (mut aim, _) =
-        crate::kepler::propagate_kepler(leg.body.mu_km3_s2, &leg.r0, &v_start, leg.tof_s)
-            .map_err(|e| format!("no two-body arrival for the guess ({e})"))?;
-    let mut v = v_start;
-    let mut expected = first_expected_km;
+        crate::kepler::propagate_kepler(leg.body.mu_km3_s2, &leg.r0, &first.v0, leg.tof_s)
+            .map_err(|e| format!("no two-body arrival for the start ({e})"))?;
+    let mut v = first.v0;
+    let mut expected = first.miss_km;
     let mut last_miss = f64::INFINITY;
     // d r_end / d aim starts as the identity (the plain virtual-target step) and learns the J2
     // part by Broyden's update from each (aim, deviation) pair.
     let mut jac = crate::Matrix3::identity();
     let mut last: Option<(Vector3<f64>, Vector3<f64>)> = None;
+    let mut pending = Some(first);
     for _ in 0..VT_CAP {
-        sh.iteration_propagation = tolerance_for(&full, expected, scale);
-        let at_full = sh.iteration_propagation == full;
-        let mut it = sh
-            .evaluate(v)
-            .map_err(|s| s.describe(f64::INFINITY, tol_km))?;
-        if it.miss_km < 0.3 * expected && !at_full {
-            it = remeasure(sh, &it, scale).map_err(|s| s.describe(f64::INFINITY, tol_km))?;
-        }
-        sh.record(it.miss_km);
+        let it = match pending.take() {
+            Some(it) => it,
+            None => {
+                sh.iteration_propagation = tolerance_for(&full, expected, scale);
+                let at_full = sh.iteration_propagation == full;
+                let mut it = sh
+                    .evaluate(v)
+                    .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
+                if it.miss_km < 0.3 * expected && !at_full {
+                    it = remeasure(sh, &it, scale)
+                        .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
+                }
+                sh.record(it.miss_km);
+                it
+            }
+        };
         let at_full = sh.iteration_propagation == full;
         if it.miss_km < tol_km {
             if at_full {
@@ -232,7 +353,7 @@ fn virtual_target(
         let ratio = if last_miss.is_finite() {
             ratio.max(1e-3)
         } else {
-            0.05
+            vt_ratio_prior(leg)
         };
         expected = (ratio * it.miss_km).max(0.1 * tol_km);
         last_miss = it.miss_km;
@@ -249,7 +370,9 @@ fn broyden(
     first_expected_km: f64,
     cap: usize,
     kepler_v0: Vector3<f64>,
+    network: Option<Vector3<f64>>,
 ) -> (Stop, Option<String>) {
+    let restarts = Restarts { kepler_v0, network };
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
     let scale = error_scale_km(sh.leg);
@@ -258,13 +381,13 @@ fn broyden(
     sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
     let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
         Ok(x) => x,
-        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", kepler_v0),
+        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", &restarts),
     };
     if first.miss_km < 0.3 * first_expected_km {
         match remeasure(sh, &first, scale) {
             Ok(it) => first = it,
             Err(_) => {
-                return fall_back(sh, v_start, cap, "the first propagation failed", kepler_v0);
+                return fall_back(sh, v_start, cap, "the first propagation failed", &restarts);
             }
         }
     }
@@ -283,7 +406,7 @@ fn broyden(
             return (Stop::CapReached { cap }, None);
         }
         if sh.iterations >= BROYDEN_CAP.min(cap) {
-            return fall_back(sh, cur.v0, cap, "Broyden iteration cap", kepler_v0);
+            return fall_back(sh, cur.v0, cap, "Broyden iteration cap", &restarts);
         }
         let mut v = if cur.miss_km < tol_km {
             // Met the tolerance at a loose propagation: verify at the leg's tolerance.
@@ -300,7 +423,7 @@ fn broyden(
                     stalls += 1;
                     if stalls > MAX_STALLS {
                         let best = sh.best().map_or(cur.v0, |b| b.v0);
-                        return fall_back(sh, best, cap, "slow Broyden progress", kepler_v0);
+                        return fall_back(sh, best, cap, "slow Broyden progress", &restarts);
                     }
                 }
             }
@@ -314,10 +437,10 @@ fn broyden(
                 cur.v0 + last_step
             } else {
                 let Some(step) = jac.lu().solve(&(-cur.deviation)) else {
-                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian", kepler_v0);
+                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian", &restarts);
                 };
                 if !step.iter().all(|c| c.is_finite()) {
-                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step", kepler_v0);
+                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step", &restarts);
                 }
                 let ratio = prev
                     .as_ref()
@@ -360,15 +483,22 @@ fn remeasure(sh: &mut Shooter, it: &Iterate, scale: f64) -> Result<Iterate, Stop
     sh.evaluate(it.v0)
 }
 
+/// Where [`fall_back`] restarts when Newton from the best iterate fails.
+struct Restarts {
+    kepler_v0: Vector3<f64>,
+    /// The network's guess, when the leg's body has a model.
+    network: Option<Vector3<f64>>,
+}
+
 /// Forward-difference Newton at the leg's tolerance from `from` (the `dnn` correction).
-/// If that fails too, it restarts once from the Keplerian solution (which is then `sn`), so
-/// `fast` converges wherever `sn` does.
+/// If that fails too, it restarts from the network's guess (when there is a model), then
+/// from the Keplerian solution (which is then `sn`), so `fast` converges wherever `sn` does.
 fn fall_back(
     sh: &mut Shooter,
     from: Vector3<f64>,
     cap: usize,
     why: &str,
-    kepler_v0: Vector3<f64>,
+    restarts: &Restarts,
 ) -> (Stop, Option<String>) {
     sh.iteration_propagation = sh.opts.propagation;
     let after = sh.iterations;
@@ -378,9 +508,17 @@ fn fall_back(
     let mut stop = sh.newton(from, fd, cap);
     let mut note =
         format!("{why}: fell back to finite-difference Newton after {after} Broyden iterations");
-    if stop != Stop::Converged && from != kepler_v0 && sh.iterations < cap {
-        stop = sh.newton(kepler_v0, fd, cap);
-        note += " and restarted it from the Keplerian solution";
+    let starts = [
+        (restarts.network, "the network's guess"),
+        (Some(restarts.kepler_v0), "the Keplerian solution"),
+    ];
+    for (start, name) in starts {
+        let Some(start) = start else { continue };
+        if stop == Stop::Converged || start == from || sh.iterations >= cap {
+            break;
+        }
+        stop = sh.newton(start, fd, cap);
+        note += &format!(", restarted it from {name}");
     }
     (stop, Some(note))
 }

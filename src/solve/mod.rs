@@ -34,6 +34,7 @@
 //!   verification included), `stm_propagations` those with the STM or velocity partials,
 //!   `kepler_solves` every Keplerian Lambert call.
 
+pub mod continuation;
 pub mod dnn;
 pub mod fast;
 pub mod guess;

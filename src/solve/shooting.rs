@@ -91,6 +91,20 @@ pub enum Stop {
 }
 
 impl Stop {
+    /// Why an intermediate stage ended, without a verdict on the whole solve (for hand-over
+    /// notes such as "... : continued with Broyden").
+    pub fn reason(&self) -> String {
+        match self {
+            Stop::Converged => "met the tolerance".into(),
+            Stop::CapReached { cap } => format!("reached its iteration cap ({cap})"),
+            Stop::Diverged { miss_km, .. } => format!("diverged (miss {miss_km} km)"),
+            Stop::NonFinite { what } => format!("a non-finite {what}"),
+            Stop::Singular => "a singular Jacobian".into(),
+            Stop::Propagation(e) => format!("a failed propagation ({e})"),
+            Stop::Other(s) => s.clone(),
+        }
+    }
+
     /// Words for a [`Solution::message`]; `best_miss_km` is the best miss reached.
     pub fn describe(&self, best_miss_km: f64, tol_km: f64) -> String {
         match self {

@@ -1,0 +1,87 @@
+//! J2 continuation: the oblateness homotopy that `fast` falls back to when every other
+//! correction failed. The leg is solved with J2 scaled by λ, from λ = 0 (where the Keplerian
+//! solution is exact) to λ = 1, each stage by finite-difference Newton from the previous
+//! stage's solution; a stage that fails is retried with half the λ step, a stage that
+//! succeeds lets the next step grow by half.
+//!
+//! It is slow (tens of Newton iterations) but follows the solution family continuously, so it
+//! converges on legs whose J2 solution lies km/s away from the Keplerian one, where `sn`,
+//! `hl` and the virtual-target iteration fail (measured: 2 of 5500 random Jupiter legs,
+//! `examples/fast_failures.rs`). It may end on a J2 solution other than the one a start
+//! near it would reach; every solution is verified like any other.
+
+use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter, Stop};
+use super::{Leg, Method, Solution, SolveOptions};
+use crate::Vector3;
+use std::time::Instant;
+
+/// First λ step.
+pub const FIRST_STEP: f64 = 0.25;
+/// Largest λ step.
+pub const MAX_STEP: f64 = 0.5;
+/// Smallest λ step before giving up.
+pub const MIN_STEP: f64 = 1e-3;
+/// Newton iterations per stage.
+pub const STAGE_CAP: usize = 50;
+
+/// Counts of the stages before the last.
+#[derive(Default)]
+struct Spent {
+    propagations: usize,
+    iterations: usize,
+    history: Vec<f64>,
+}
+
+/// Continues from the Keplerian solution `kepler_v0` of `leg` up to full J2. `None` when a
+/// stage fails at the smallest step or the iteration cap `cap` is spent.
+pub fn solve(
+    leg: &Leg,
+    opts: &SolveOptions,
+    kepler_v0: Vector3<f64>,
+    cap: usize,
+) -> Option<Solution> {
+    let started = Instant::now();
+    let fd = Jacobian::ForwardDifference {
+        dv_km_s: FD_STEP_KM_S,
+    };
+    let mut spent = Spent::default();
+    let (mut lambda, mut step, mut v) = (0.0f64, FIRST_STEP, kepler_v0);
+    loop {
+        let next = (lambda + step).min(1.0);
+        let mut staged = leg.clone();
+        staged.body.j2 = leg.body.j2 * next;
+        let mut sh = Shooter::new(&staged, opts);
+        let stage_cap = STAGE_CAP.min(cap.saturating_sub(spent.iterations));
+        if stage_cap == 0 {
+            return None;
+        }
+        let stop = sh.newton(v, fd, stage_cap);
+        spent.propagations += sh.propagations;
+        spent.iterations += sh.iterations;
+        spent.history.extend(&sh.history);
+        if stop == Stop::Converged {
+            v = sh.best()?.v0;
+            lambda = next;
+            step = (1.5 * step).min(MAX_STEP);
+            if lambda >= 1.0 {
+                break;
+            }
+        } else {
+            step *= 0.5;
+            if step < MIN_STEP {
+                return None;
+            }
+        }
+    }
+    // The last stage was the leg itself: one more propagation verifies its solution.
+    let mut sh = Shooter::new(leg, opts);
+    let stop = sh.newton(v, fd, 0);
+    let mut sol = sh.finish(Method::Fast, kepler_v0, kepler_v0, stop);
+    sol.propagations += spent.propagations;
+    sol.iterations += spent.iterations;
+    let mut history = spent.history;
+    history.extend(&sol.residual_history);
+    sol.residual_history = history;
+    sol.seconds = started.elapsed().as_secs_f64();
+    Some(sol)
+}
