@@ -6,6 +6,8 @@
 //! [`rng`], [`body`] -> [`dynamics`], [`kepler`] -> [`learn`] -> [`solve`] -> [`bench`], [`scenario`] -> `cli`
 //! ([`paths`] beside them).
 
+/// Atomic file writes (temporary file, then rename).
+pub mod atomic_file;
 /// The solver benchmark (`j2lambert bench`): random legs with known solutions, per-method and
 /// per-N statistics.
 pub mod bench;

@@ -23,6 +23,17 @@ fn plan_of(text: &str) -> Plan {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Solves every planned leg with sn (no network needed).
+fn solve_sn(plan: &Plan) -> Vec<j2lambert::scenario::LegResult> {
+    solve_tour(
+        plan,
+        Some(&[Method::Sn]),
+        &ModelLibrary::default(),
+        &AtomicBool::new(false),
+        &mut |_| {},
+    )
+}
+
 fn leg_issue(plan: &Plan, k: usize) -> &Issue {
     plan.legs[k]
         .as_ref()
@@ -116,13 +127,7 @@ tof = "2.8 d"
     let (rg, vg) = g.state_at(86400.0);
     let (re, ve) = e.state_at(86400.0 + 2.8 * 86400.0);
     assert!((p.r0 - rg).norm() < 1e-6 && (p.rf - re).norm() < 1e-6);
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     let v = &results[0].variants[0];
     let sol = v.solution.as_ref().unwrap();
     assert!(sol.converged);
@@ -160,13 +165,7 @@ tof = "6 d"
     assert_eq!(b.r0, a.rf);
     assert_eq!(b.depart_epoch_s, 2.0 * 86400.0);
     assert!(b.departs_from_previous && b.departure_velocity.is_none());
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     let vf_a = results[0].best().unwrap().solution.as_ref().unwrap().vf;
     let vb = &results[1].variants[0];
     let v0_b = vb.solution.as_ref().unwrap().v0;
@@ -443,13 +442,7 @@ tof = "1.5 d"
             .starts_with("leg 1 'no such moon': field departure.moon")
     );
     // The good leg still solves.
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     assert_eq!(results.len(), 1);
     assert!(results[0].best().is_some());
 }

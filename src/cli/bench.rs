@@ -222,19 +222,10 @@ fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `text` to `path` atomically: a temporary file beside it, then a rename.
+/// Writes `text` to `path` atomically (see [`crate::atomic_file`]).
 fn write_atomic(flag: &str, path: &Path, text: &str) -> anyhow::Result<()> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    let result = std::fs::write(&tmp, text).and_then(|_| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        anyhow::bail!("{flag} {}: cannot write the file: {e}", path.display());
-    }
-    Ok(())
+    crate::atomic_file::write_atomic(path, text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
 }
 
 fn fmt_num(x: f64, width: usize, prec: usize) -> String {

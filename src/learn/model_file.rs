@@ -20,7 +20,6 @@ use super::normalize::Standardizer;
 use safetensors::{Dtype, SafeTensors, tensor::TensorView};
 use serde::{Deserialize, Serialize};
 use std::collections::HashMap;
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 /// Version of the file layout written by [`Model::save`]; loading refuses other versions.
@@ -411,22 +410,8 @@ impl Model {
     }
 }
 
-/// Writes `data` to a temporary file beside `path`, syncs it and renames it onto `path`.
+/// Writes `data` to `path` atomically (see [`crate::atomic_file`]).
 fn write_atomic(path: &Path, data: &[u8]) -> Result<(), LearnError> {
-    let name = path.display().to_string();
-    let file_name = path
-        .file_name()
-        .map(|f| f.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{file_name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let mut f = std::fs::File::create(&tmp)?;
-        f.write_all(data)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        file_err(&name, format!("write: {e}"))
-    })
+    crate::atomic_file::write_atomic(path, data)
+        .map_err(|e| file_err(&path.display().to_string(), format!("write: {e}")))
 }
