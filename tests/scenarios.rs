@@ -23,6 +23,17 @@ fn plan_of(text: &str) -> Plan {
         .unwrap_or_else(|e| panic!("{e}"))
 }
 
+/// Solves every planned leg with sn (no network needed).
+fn solve_sn(plan: &Plan) -> Vec<j2lambert::scenario::LegResult> {
+    solve_tour(
+        plan,
+        Some(&[Method::Sn]),
+        &ModelLibrary::default(),
+        &AtomicBool::new(false),
+        &mut |_| {},
+    )
+}
+
 fn leg_issue(plan: &Plan, k: usize) -> &Issue {
     plan.legs[k]
         .as_ref()
@@ -64,14 +75,12 @@ fn every_shipped_scenario_loads_plans_and_solves_with_verified_solutions() {
             }
         }
         assert!(verified > 0, "{stem}: nothing converged");
-        if stem != "stress-180-360" {
-            for r in &results {
-                assert!(
-                    r.best().is_some(),
-                    "{stem} {}: no variant converged",
-                    r.name
-                );
-            }
+        for r in &results {
+            assert!(
+                r.best().is_some(),
+                "{stem} {}: no variant converged",
+                r.name
+            );
         }
     }
 }
@@ -118,13 +127,7 @@ tof = "2.8 d"
     let (rg, vg) = g.state_at(86400.0);
     let (re, ve) = e.state_at(86400.0 + 2.8 * 86400.0);
     assert!((p.r0 - rg).norm() < 1e-6 && (p.rf - re).norm() < 1e-6);
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     let v = &results[0].variants[0];
     let sol = v.solution.as_ref().unwrap();
     assert!(sol.converged);
@@ -162,13 +165,7 @@ tof = "6 d"
     assert_eq!(b.r0, a.rf);
     assert_eq!(b.depart_epoch_s, 2.0 * 86400.0);
     assert!(b.departs_from_previous && b.departure_velocity.is_none());
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     let vf_a = results[0].best().unwrap().solution.as_ref().unwrap().vf;
     let vb = &results[1].variants[0];
     let v0_b = vb.solution.as_ref().unwrap().v0;
@@ -445,13 +442,7 @@ tof = "1.5 d"
             .starts_with("leg 1 'no such moon': field departure.moon")
     );
     // The good leg still solves.
-    let results = solve_tour(
-        &plan,
-        Some(&[Method::Sn]),
-        &ModelLibrary::default(),
-        &AtomicBool::new(false),
-        &mut |_| {},
-    );
+    let results = solve_sn(&plan);
     assert_eq!(results.len(), 1);
     assert!(results[0].best().is_some());
 }
@@ -529,4 +520,25 @@ fn saved_text_keeps_endpoints_inline_and_units_as_written() {
     assert!(saved.contains("tof = \"2.8 d\""), "{saved}");
     assert!(saved.contains("revs = \"all\""), "{saved}");
     assert!(saved.contains("[solver]\nmethod = \"fast\""), "{saved}");
+}
+
+#[test]
+fn the_readme_example_scenario_is_valid() {
+    let readme =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+    let section = readme
+        .split("## Scenario files")
+        .nth(1)
+        .expect("README section");
+    let block = section
+        .split("```toml\n")
+        .nth(1)
+        .and_then(|b| b.split("```").next())
+        .expect("a toml block");
+    let loaded = parse(block);
+    assert!(loaded.issues.is_empty(), "{:?}", loaded.issues);
+    assert_eq!(loaded.scenario.legs.len(), 3);
+    let plan = loaded.scenario.plan().unwrap();
+    let problems: Vec<String> = plan.issues().map(|i| i.to_string()).collect();
+    assert!(problems.is_empty(), "{problems:?}");
 }
