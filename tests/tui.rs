@@ -324,11 +324,9 @@ fn snapshot_bad_field_in_the_edit_form() {
 fn snapshot_unsolvable_edit_then_applied_anyway() {
     let mut a = solved_app();
     a.update(key(KeyCode::Enter));
-    for _ in 0..6 {
-        a.update(key(KeyCode::Down));
-    }
+    a.update(key(KeyCode::Down)); // departure
     a.update(Event::ctrl('u'));
-    typed(&mut a, "9");
+    typed(&mut a, "{ moon = \"Titan\" }"); // parses, but Jupiter has no Titan
     a.update(Event::ctrl('s'));
     insta::assert_snapshot!("edit_plan_error", screen(&mut a, 80, 24));
     a.update(Event::ctrl('s'));

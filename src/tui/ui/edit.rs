@@ -49,10 +49,14 @@ pub fn draw(f: &mut Frame, app: &App, form: &EditForm, area: Rect) {
         }
         lines.push(Line::from(spans));
         if let Some(e) = &field.error {
-            lines.push(Line::styled(
-                format!("{:w$}↳ {e}", "", w = label_w),
-                t.bad(),
-            ));
+            let room = (width as usize).saturating_sub(label_w + 4).max(10);
+            for (k, part) in wrap(e, room).into_iter().enumerate() {
+                let mark = if k == 0 { "↳ " } else { "  " };
+                lines.push(Line::styled(
+                    format!("{:w$}{mark}{part}", "", w = label_w),
+                    t.bad(),
+                ));
+            }
         }
     }
     let apply_sel = form.sel == form.apply_row();
@@ -124,4 +128,39 @@ pub fn draw(f: &mut Frame, app: &App, form: &EditForm, area: Rect) {
     let visible: Vec<Line> = lines.into_iter().skip(skip).take(h).collect();
     f.render_widget(Paragraph::new(visible), fields_a);
     f.render_widget(Paragraph::new(footer).wrap(Wrap { trim: true }), footer_a);
+}
+
+/// `text` in lines of at most `width` characters, broken at spaces where possible.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    let mut line = String::new();
+    for word in text.split(' ') {
+        let (n, w) = (line.chars().count(), word.chars().count());
+        if n > 0 && n + 1 + w > width {
+            lines.push(std::mem::take(&mut line));
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+        while line.chars().count() > width {
+            let head: String = line.chars().take(width).collect();
+            line = line.chars().skip(width).collect();
+            lines.push(head);
+        }
+    }
+    if !line.is_empty() || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn wrap_breaks_at_spaces_and_splits_long_words() {
+        assert_eq!(super::wrap("ab cd ef", 5), vec!["ab cd", "ef"]);
+        assert_eq!(super::wrap("abcdefgh", 3), vec!["abc", "def", "gh"]);
+        assert_eq!(super::wrap("", 3), vec![""]);
+    }
 }
