@@ -8,12 +8,15 @@
 //!   (the test oracle of the J2 propagator, and the sample generator's Keplerian leg).
 //! - [`elements`](crate::kepler::elements): osculating elements <-> Cartesian, anomalies.
 //! - [`spherical`](crate::kepler::spherical): (magnitude, azimuth, elevation) of a vector.
+//! - [`mean_elements`](crate::kepler::mean_elements): first-order J2 mean <-> osculating
+//!   elements (Brouwer's short-period terms in Lyddane's form).
 //!
 //! Units everywhere: km, km/s, s, rad; `mu` in km^3/s^2.
 
 pub mod elements;
 pub mod kepler_propagate;
 pub mod lambert;
+pub mod mean_elements;
 pub mod sensitivity;
 pub mod spherical;
 
@@ -26,6 +29,9 @@ pub use kepler_propagate::{KeplerError, propagate_kepler, stumpff};
 pub use lambert::{
     Branch, DEGENERATE_SIN, Direction, InfeasibleRevs, LambertError, LambertSet, LambertSolution,
     MAX_REVS_LIMIT, min_tof_s, solve_lambert, solve_lambert_branch,
+};
+pub use mean_elements::{
+    MeanAnomalyElements, mean_elements_from_state, mean_to_osculating, osculating_to_mean,
 };
 pub use sensitivity::position_velocity_sensitivity;
 pub use spherical::{from_spherical, to_spherical};

@@ -1,0 +1,142 @@
+//! The paper's learning study (Yang et al. 2022, Sec. III and V.A): mean elements, the eight
+//! sample forms, their statistics (Eq. 9-10), and the `forms` / `train --sweep` commands.
+
+use j2lambert::Body;
+use j2lambert::dynamics::{PropagationOptions, State, sample_trajectory};
+use j2lambert::kepler::{
+    Elements, MeanAnomalyElements, elements_from_state, mean_elements_from_state,
+    state_from_elements,
+};
+
+/// (spread = max - min) of each of a, e, i over a list of element sets.
+fn spreads(sets: &[MeanAnomalyElements]) -> [f64; 3] {
+    let mut out = [0.0; 3];
+    for (k, o) in out.iter_mut().enumerate() {
+        let v: Vec<f64> = sets.iter().map(|s| s.to_array()[k]).collect();
+        let lo = v.iter().cloned().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
+        *o = hi - lo;
+    }
+    out
+}
+
+/// Residual RMS of a least-squares line through (t, y).
+fn line_residual(t: &[f64], y: &[f64]) -> f64 {
+    let n = t.len() as f64;
+    let (mt, my) = (t.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = t.iter().zip(y).map(|(a, b)| (a - mt) * (b - my)).sum();
+    let sxx: f64 = t.iter().map(|a| (a - mt).powi(2)).sum();
+    let slope = sxy / sxx;
+    (t.iter()
+        .zip(y)
+        .map(|(a, b)| (b - my - slope * (a - mt)).powi(2))
+        .sum::<f64>()
+        / n)
+        .sqrt()
+}
+
+/// Unwraps an angle sequence (jumps of more than pi are taken as wraps).
+fn unwrap(v: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(v.len());
+    let mut off = 0.0;
+    for (k, &x) in v.iter().enumerate() {
+        if k > 0 {
+            let d = x + off - out[k - 1];
+            if d > std::f64::consts::PI {
+                off -= std::f64::consts::TAU;
+            } else if d < -std::f64::consts::PI {
+                off += std::f64::consts::TAU;
+            }
+        }
+        out.push(x + off);
+    }
+    out
+}
+
+#[test]
+fn mean_a_e_i_stay_constant_along_a_j2_trajectory_while_the_osculating_ones_oscillate() {
+    let body = Body::builtin("jupiter").unwrap();
+    let r = body.radius_km;
+    for (rp, ra, inc) in [(5.0, 12.0, 0.5), (6.0, 6.3, 0.9), (5.0, 25.0, 0.1)] {
+        let a = 0.5 * (rp + ra) * r;
+        let e = (ra - rp) / (ra + rp);
+        let el = Elements {
+            a_km: a,
+            e,
+            i_rad: inc,
+            raan_rad: 0.3,
+            argp_rad: 1.1,
+            nu_rad: 0.2,
+        };
+        let (r0, v0) = state_from_elements(body.mu_km3_s2, &el).unwrap();
+        let tof = 10.0 * body.period_s(a);
+        let traj = sample_trajectory(
+            &body,
+            &State::new(r0, v0),
+            tof,
+            2001,
+            &PropagationOptions::default(),
+        )
+        .unwrap();
+        let mut osc = Vec::new();
+        let mut mean = Vec::new();
+        let mut t = Vec::new();
+        for (ti, s) in &traj {
+            let o = elements_from_state(body.mu_km3_s2, &s.r, &s.v).unwrap();
+            osc.push(MeanAnomalyElements::from_elements(&o).unwrap());
+            mean.push(mean_elements_from_state(body.mu_km3_s2, r, body.j2, &s.r, &s.v).unwrap());
+            t.push(*ti);
+        }
+        let (so, sm) = (spreads(&osc), spreads(&mean));
+        println!(
+            "rp {rp} ra {ra} i {inc}: osculating spread a {:.3e} km e {:.3e} i {:.3e} rad; \
+             mean drift a {:.3e} km e {:.3e} i {:.3e} rad",
+            so[0], so[1], so[2], sm[0], sm[1], sm[2]
+        );
+        for k in 0..3 {
+            assert!(
+                sm[k] * 5.0 < so[k],
+                "element {k}: mean drift {} not several times below the osculating spread {}",
+                sm[k],
+                so[k]
+            );
+        }
+        // The mean node and mean longitude advance linearly (secular J2 rates); the
+        // osculating ones carry the short-period wiggle on top. Without Brouwer's
+        // e eta^2 B / (4 (1 + eta)) longitude term (missing from Schaub & Junkins' F.11) the
+        // mean longitude's residual here is 2e-6 to 5e-5 rad, not 1e-7 to 4e-7.
+        for (name, pick) in [
+            (
+                "raan",
+                (|m: &MeanAnomalyElements| m.raan_rad) as fn(&MeanAnomalyElements) -> f64,
+            ),
+            ("lambda", |m: &MeanAnomalyElements| {
+                m.raan_rad + m.argp_rad + m.m_rad
+            }),
+        ] {
+            let ro = line_residual(&t, &unwrap(&osc.iter().map(pick).collect::<Vec<_>>()));
+            let rm = line_residual(&t, &unwrap(&mean.iter().map(pick).collect::<Vec<_>>()));
+            println!("  {name}: osculating residual {ro:.3e} rad, mean {rm:.3e} rad");
+            assert!(rm * 100.0 < ro, "{name}: mean {rm} vs osculating {ro}");
+        }
+    }
+}
+
+#[test]
+fn without_j2_mean_elements_are_the_osculating_ones() {
+    let body = Body::builtin("jupiter").unwrap().without_j2();
+    let el = Elements {
+        a_km: 9.0 * body.radius_km,
+        e: 0.25,
+        i_rad: 0.4,
+        raan_rad: 2.0,
+        argp_rad: 0.5,
+        nu_rad: 3.0,
+    };
+    let (r, v) = state_from_elements(body.mu_km3_s2, &el).unwrap();
+    let mean = mean_elements_from_state(body.mu_km3_s2, body.radius_km, 0.0, &r, &v).unwrap();
+    let osc =
+        MeanAnomalyElements::from_elements(&elements_from_state(body.mu_km3_s2, &r, &v).unwrap())
+            .unwrap();
+    assert_eq!(mean, osc);
+}
