@@ -7,6 +7,11 @@ use j2lambert::kepler::{
     Elements, MeanAnomalyElements, elements_from_state, mean_elements_from_state,
     state_from_elements,
 };
+use j2lambert::learn::forms::{PaperForm, Variable, build_form_set, variables_matrix};
+use j2lambert::learn::ranges::SampleRanges;
+use j2lambert::learn::samples::generate_range;
+use j2lambert::learn::stats::{column_stats, magnitude_difference, pearson, pearson_matrix};
+use j2lambert::rng::Rng;
 
 /// (spread = max - min) of each of a, e, i over a list of element sets.
 fn spreads(sets: &[MeanAnomalyElements]) -> [f64; 3] {
@@ -139,4 +144,87 @@ fn without_j2_mean_elements_are_the_osculating_ones() {
         MeanAnomalyElements::from_elements(&elements_from_state(body.mu_km3_s2, &r, &v).unwrap())
             .unwrap();
     assert_eq!(mean, osc);
+}
+
+#[test]
+fn the_eight_forms_have_the_documented_widths_on_real_samples() {
+    let body = Body::builtin("jupiter").unwrap();
+    let ranges = SampleRanges::table1_for("jupiter");
+    assert_eq!((ranges.inc_max_rad, ranges.tof_max_periods), (1.0, 1.0));
+    assert_eq!(
+        ranges.rp_min_r,
+        SampleRanges::default_for("jupiter").rp_min_r
+    );
+    let samples =
+        generate_range(&body, &ranges, 11, 0, 200, &PropagationOptions::default()).unwrap();
+    let set = build_form_set(&body, &samples);
+    assert_eq!(set.variables.len() + set.dropped.len(), 200);
+    assert!(set.variables.len() >= 195, "{:?}", set.dropped);
+    let widths: Vec<usize> = PaperForm::ALL.iter().map(|f| f.inputs()).collect();
+    assert_eq!(widths, [7, 7, 13, 7, 7, 10, 10, 10]);
+    let n = set.variables.len();
+    for f in PaperForm::ALL {
+        let (x, y) = f.matrices(&set.variables);
+        assert_eq!(x.len(), n * f.inputs(), "{f}");
+        assert_eq!(y.len(), n * 3, "{f}");
+        assert!(x.iter().chain(&y).all(|v| v.is_finite()), "{f}");
+    }
+    // The pieces are what the paper says they are, in its units.
+    let first = (0..samples.len())
+        .find(|i| set.dropped.iter().all(|d| d.index != *i))
+        .unwrap();
+    let (v, s) = (&set.variables[0], &samples[first]);
+    assert!((v.r0_car[0] - s.r0.x / body.radius_km).abs() < 1e-12);
+    assert!((v.dv0_sph[0] - s.dv0().norm()).abs() < 1e-15);
+    assert!((v.tof_days - s.tof_s / 86400.0).abs() < 1e-12);
+    assert!(
+        (v.oe0[0] - v.oef[0]).abs() < 1e-3 * v.oe0[0],
+        "mean a is conserved"
+    );
+    // Table 1's box: |r0| within [5, 30] R (rho <= log10 6), inclinations within 1 rad.
+    let st = column_stats(&variables_matrix(&[Variable::R0Sph], &set.variables), 3);
+    assert!(st[0].rho <= 6f64.log10() + 1e-9 && st[0].mean > 5.0);
+    let oe = column_stats(&variables_matrix(&[Variable::Oe0], &set.variables), 6);
+    assert!(oe[2].mean > 0.3 && oe[2].mean < 0.7, "{:?}", oe[2]);
+}
+
+#[test]
+fn pearson_of_synthetic_sets_with_known_correlation() {
+    let mut rng = Rng::new(5);
+    let n = 20_000;
+    let x: Vec<f64> = (0..n).map(|_| rng.range(-1.0, 1.0)).collect();
+    let indep: Vec<f64> = (0..n).map(|_| rng.normal()).collect();
+    let two_x: Vec<f64> = x.iter().map(|v| 2.0 * v + 3.0).collect();
+    let minus_x: Vec<f64> = x.iter().map(|v| -v).collect();
+    assert!((pearson(&x, &two_x) - 1.0).abs() < 1e-12);
+    assert!((pearson(&x, &minus_x) + 1.0).abs() < 1e-12);
+    assert!(pearson(&x, &indep).abs() < 0.03);
+    // y = x + noise of the same variance: R = 1/sqrt(2).
+    let noisy: Vec<f64> = x.iter().map(|v| v + rng.range(-1.0, 1.0)).collect();
+    assert!((pearson(&x, &noisy) - 0.5f64.sqrt()).abs() < 0.02);
+    // The matrix: outputs as rows, inputs as columns.
+    let inputs: Vec<f64> = x.iter().zip(&indep).flat_map(|(a, b)| [*a, *b]).collect();
+    let outputs: Vec<f64> = x
+        .iter()
+        .zip(&indep)
+        .flat_map(|(a, b)| [-3.0 * a, *b, a + 1e-3 * b])
+        .collect();
+    let m = pearson_matrix(&inputs, 2, &outputs, 3);
+    assert_eq!((m.len(), m[0].len()), (3, 2));
+    assert!((m[0][0] + 1.0).abs() < 1e-12 && m[0][1].abs() < 0.03);
+    assert!(m[1][0].abs() < 0.03 && (m[1][1] - 1.0).abs() < 1e-12);
+    assert!(m[2][0] > 0.999);
+}
+
+#[test]
+fn magnitude_difference_of_known_vectors() {
+    // log10(max|X| / min(|X| > 0)): zeros are ignored, signs too.
+    assert!((magnitude_difference(&[0.0, -0.001, 5.0, 10.0]) - 4.0).abs() < 1e-12);
+    assert!((magnitude_difference(&[5.0, 30.0, 12.0]) - 6f64.log10()).abs() < 1e-15);
+    assert_eq!(magnitude_difference(&[2.0, -2.0]), 0.0);
+    assert!(magnitude_difference(&[0.0]).is_nan());
+    let st = column_stats(&[1.0, -100.0, 3.0, 0.0], 2);
+    assert_eq!((st[0].mean, st[0].std), (2.0, 1.0));
+    assert!((st[0].rho - 3f64.log10()).abs() < 1e-15);
+    assert_eq!((st[1].mean, st[1].std, st[1].rho), (-50.0, 50.0, 0.0));
 }

@@ -4,7 +4,9 @@
 //!
 //! The orbit-aware parts: [`samples`](crate::learn::samples) (the paper's five-step generator),
 //! [`ranges`](crate::learn::ranges) (each body's sampling box), [`sample_file`](crate::learn::sample_file)
-//! (binary/CSV sample files) and [`features`](crate::learn::features) (sample forms). The rest is
+//! (binary/CSV sample files), [`features`](crate::learn::features) (sample forms) and
+//! [`forms`](crate::learn::forms) (the paper's eight sample forms of Eq. 7, for its study of
+//! them, with [`stats`](crate::learn::stats): Eq. 9-10). The rest is
 //! generic learning machinery that takes plain row-major `f64` matrices:
 //!
 //! - [`normalize`]: per-column standardisation ([`Standardizer`]), fitted on the training set
@@ -41,6 +43,7 @@
 
 pub mod dataset;
 pub mod features;
+pub mod forms;
 pub mod igg;
 pub mod inference;
 pub mod library;
@@ -50,6 +53,7 @@ pub mod normalize;
 pub mod ranges;
 pub mod sample_file;
 pub mod samples;
+pub mod stats;
 pub mod validate;
 
 pub use inference::{DenseLayer, MAX_WIDTH, MlpWeights};

@@ -56,6 +56,20 @@ impl SampleRanges {
         }
     }
 
+    /// The paper's Section III box (Yang et al. 2022, Table 1), used for its sample-form study
+    /// (Tables 2-3, Fig. 3): the body's radii (Jupiter: rp in [5, 30] R, ra in [rp, 30] R),
+    /// inclination in [0, 1] rad, tof in (0, 1) T. The defaults ([`Self::default_for`]) are
+    /// the wider Section V.A box the shipped models are trained on.
+    pub fn table1_for(body_name: &str) -> SampleRanges {
+        SampleRanges {
+            inc_min_rad: 0.0,
+            inc_max_rad: 1.0,
+            tof_min_periods: 0.0,
+            tof_max_periods: 1.0,
+            ..Self::default_for(body_name)
+        }
+    }
+
     /// Checks that the box is non-empty and physical.
     pub fn validate(&self) -> Result<(), RangeError> {
         let err = |field, value, why| Err(RangeError { field, value, why });
