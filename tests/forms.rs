@@ -12,6 +12,7 @@ use j2lambert::learn::ranges::SampleRanges;
 use j2lambert::learn::samples::generate_range;
 use j2lambert::learn::stats::{column_stats, magnitude_difference, pearson, pearson_matrix};
 use j2lambert::rng::Rng;
+use std::process::Command;
 
 /// (spread = max - min) of each of a, e, i over a list of element sets.
 fn spreads(sets: &[MeanAnomalyElements]) -> [f64; 3] {
@@ -227,4 +228,86 @@ fn magnitude_difference_of_known_vectors() {
     assert_eq!((st[0].mean, st[0].std), (2.0, 1.0));
     assert!((st[0].rho - 3f64.log10()).abs() < 1e-15);
     assert_eq!((st[1].mean, st[1].std, st[1].rho), (-50.0, 50.0, 0.0));
+}
+
+fn j2l(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+        .args(args)
+        .output()
+        .expect("binary runs")
+}
+
+fn temp_dir(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("j2l-forms-{}-{tag}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn a_tiny_forms_run_writes_the_tables_and_the_training_curves() {
+    let dir = temp_dir("cli");
+    let json = dir.join("forms.json");
+    let out = j2l(&[
+        "forms",
+        "--body",
+        "jupiter",
+        "--count",
+        "300",
+        "--seed",
+        "3",
+        "--train-epochs",
+        "2",
+        "--threads",
+        "1",
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for want in [
+        "Table 2",
+        "Table 3",
+        "Fig. 3",
+        "S_dv2-Sph (10 inputs)",
+        "paper mean [14.95",
+        "(The paper's Table 1.)",
+    ] {
+        assert!(stdout.contains(want), "missing {want:?} in\n{stdout}");
+    }
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(j["count"], 300);
+    assert_eq!(j["ranges"]["inc_max_rad"], 1.0);
+    assert_eq!(j["ranges"]["tof_max_periods"], 1.0);
+    let t2 = j["table2"].as_array().unwrap();
+    assert_eq!(t2.len(), 16);
+    assert_eq!(t2[0]["variable"], "r0-Car");
+    assert_eq!(t2[0]["ours"]["rho"].as_array().unwrap().len(), 3);
+    assert_eq!(t2[6]["paper"]["mean"].as_array().unwrap().len(), 6);
+    let t3 = j["table3"].as_array().unwrap();
+    let widths: Vec<usize> = t3
+        .iter()
+        .map(|f| f["pearson"][0].as_array().unwrap().len())
+        .collect();
+    assert_eq!(widths, [7, 7, 13, 7, 7, 10, 10, 10]);
+    assert!(
+        t3.iter()
+            .all(|f| f["pearson"].as_array().unwrap().len() == 3)
+    );
+    let forms = j["training"]["forms"].as_array().unwrap();
+    assert_eq!(forms.len(), 8);
+    assert!(
+        forms
+            .iter()
+            .all(|f| f["history"].as_array().unwrap().len() == 2)
+    );
+    let svg = std::fs::read_to_string(dir.join("forms.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.matches("<polyline").count() == 8);
+    assert_eq!(j["svg"], dir.join("forms.svg").display().to_string());
+    let _ = std::fs::remove_dir_all(&dir);
 }

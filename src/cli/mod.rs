@@ -5,6 +5,7 @@ pub mod batch;
 pub mod bench;
 pub mod bodies;
 pub mod check;
+pub mod forms;
 pub mod lambert;
 pub mod models;
 pub mod output;
@@ -50,6 +51,8 @@ pub enum Command {
     Models(models::Args),
     /// Guess quality of a body's model on fresh samples (Keplerian vs network guess).
     Validate(validate::Args),
+    /// The paper's sample-form study: Tables 2-3 and, with --train-epochs, Fig. 3.
+    Forms(forms::Args),
     /// Benchmark the solvers on random legs with known solutions (per method and N).
     Bench(bench::Args),
     /// Validate a scenario file without solving (every problem with file, line, leg and field).
@@ -72,6 +75,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Train(a)) => train::run(&a),
         Some(Command::Models(a)) => models::run(&a),
         Some(Command::Validate(a)) => validate::run(&a),
+        Some(Command::Forms(a)) => forms::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Run(a)) => run::run(&a),

@@ -32,7 +32,12 @@ pub struct RangeArgs {
 impl RangeArgs {
     /// The body's default box with the flags applied, validated.
     pub fn ranges(&self, body: &Body) -> anyhow::Result<SampleRanges> {
-        let mut r = SampleRanges::default_for(&body.name);
+        self.ranges_from(SampleRanges::default_for(&body.name))
+    }
+
+    /// The box `base` with the flags applied, validated.
+    pub fn ranges_from(&self, base: SampleRanges) -> anyhow::Result<SampleRanges> {
+        let mut r = base;
         if let Some(v) = self.rp_min {
             r.rp_min_r = v;
         }
