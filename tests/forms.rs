@@ -245,6 +245,66 @@ fn temp_dir(tag: &str) -> std::path::PathBuf {
 }
 
 #[test]
+fn a_tiny_sweep_prints_one_row_per_combination_and_marks_a_best() {
+    let dir = temp_dir("sweep");
+    let json = dir.join("sweep.json");
+    let out = j2l(&[
+        "train",
+        "--body",
+        "earth",
+        "--count",
+        "300",
+        "--sweep",
+        "layers=1",
+        "width=4,8",
+        "activation=tanh",
+        "--epochs",
+        "3",
+        "--threads",
+        "1",
+        "--out",
+        dir.join("models").to_str().unwrap(),
+        "--sweep-json",
+        json.to_str().unwrap(),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.trim_start().starts_with("1 "))
+        .collect();
+    assert_eq!(rows.len(), 2, "{stdout}");
+    assert!(rows.iter().any(|l| l.contains(" 4 ")) && rows.iter().any(|l| l.contains(" 8 ")));
+    assert_eq!(stdout.matches("<- best").count(), 1, "{stdout}");
+    assert!(
+        stdout.contains("layers") && stdout.contains("train s"),
+        "{stdout}"
+    );
+    // No model is written by a sweep.
+    assert!(!dir.join("models").join("earth.json").exists());
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let r = j["rows"].as_array().unwrap();
+    assert_eq!(r.len(), 2);
+    assert!(
+        r.iter()
+            .all(|r| r["epochs"] == 3 && r["seconds"].as_f64().unwrap() >= 0.0)
+    );
+    let best = j["best"].as_u64().unwrap() as usize;
+    let mse = |k: usize| r[k]["final_validation_mse"].as_f64().unwrap();
+    assert!(mse(best) <= mse(1 - best));
+    // A bad spec is an error naming the key.
+    let out = j2l(&["train", "--body", "earth", "--sweep", "depth=2"]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("depth"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn a_tiny_forms_run_writes_the_tables_and_the_training_curves() {
     let dir = temp_dir("cli");
     let json = dir.join("forms.json");

@@ -1,5 +1,9 @@
 //! `j2lambert train`: fit a guess model for one body (the paper's 4 x 50 tanh network by default).
 //! Without `--samples` it first generates them, so `j2lambert train --body B` is the whole recipe.
+//! With `--sweep` it trains a grid of network shapes instead and prints the paper's Table 4
+//! (see [`sweep`]).
+
+mod sweep;
 
 use super::parse;
 use super::samples::{RangeArgs, write_samples};
@@ -64,11 +68,34 @@ pub struct Args {
     /// Threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Train every combination of network shapes instead of one model, e.g.
+    /// `--sweep layers=2,3,4 width=20,50,100 activation=relu,tanh` (the paper's Table 4), and
+    /// print hidden layers, width, activation, validation MSE and training time per run; no
+    /// model is written. Keys left out take --layers, --width, --activation.
+    #[arg(long, num_args = 1.., value_name = "KEY=V1,V2")]
+    pub sweep: Vec<String>,
+    /// With --sweep: also write the table as JSON to this file (atomically).
+    #[arg(long, requires = "sweep")]
+    pub sweep_json: Option<PathBuf>,
+    /// With --sweep: train this many runs at a time, sharing --threads between them (each
+    /// run's times then include the others' competition for memory and cache).
+    #[arg(long, default_value_t = 1, requires = "sweep")]
+    pub sweep_jobs: usize,
     #[command(flatten)]
     pub ranges: RangeArgs,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
+    let spec = if args.sweep.is_empty() {
+        None
+    } else {
+        Some(sweep::SweepSpec::parse(
+            &args.sweep,
+            args.layers,
+            args.width,
+            args.activation,
+        )?)
+    };
     let pool = super::thread_pool(args.threads)?;
     let t0 = std::time::Instant::now();
     let (samples, ranges, sample_seed, sample_seconds) = match &args.samples {
@@ -91,8 +118,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             } else {
                 100_000
             });
-            std::fs::create_dir_all(&args.out)?;
-            let path = args.out.join(format!("{}-samples.bin", args.body.name));
+            // A sweep writes no model: keep its temporary sample file out of --out.
+            let dir = if spec.is_some() {
+                std::env::temp_dir()
+            } else {
+                args.out.clone()
+            };
+            std::fs::create_dir_all(&dir)?;
+            let path = dir.join(format!(
+                "{}-samples-{}.bin",
+                args.body.name,
+                std::process::id()
+            ));
             write_samples(&args.body, &ranges, count, args.sample_seed, &path, &pool)?;
             let (_, samples) = read_samples(&path)?;
             std::fs::remove_file(&path)?;
@@ -130,6 +167,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         sample_seed,
         sample_seconds,
     };
+    if let Some(spec) = &spec {
+        return run_sweep(args, &recipe, &samples, spec);
+    }
     let (guess, result) = train_guess_model(&recipe, &samples)?;
     let (st, js) = guess.model.save(&args.out, &args.body.name)?;
     for r in result
@@ -151,4 +191,59 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         js.display()
     );
     Ok(())
+}
+
+fn run_sweep(
+    args: &Args,
+    recipe: &Recipe,
+    samples: &[crate::learn::samples::Sample],
+    spec: &sweep::SweepSpec,
+) -> anyhow::Result<()> {
+    let n = spec.combinations().len();
+    eprintln!(
+        "sweep: {n} runs of {} epochs on the {} form",
+        recipe.options.epochs, recipe.form
+    );
+    if args.sweep_jobs == 0 {
+        anyhow::bail!("--sweep-jobs must be at least 1");
+    }
+    let done = std::sync::atomic::AtomicUsize::new(0);
+    let (rows, used) = sweep::run_sweep(recipe, samples, spec, args.sweep_jobs, |r| {
+        let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
+        eprintln!(
+            "[{k}/{n}] {} x {} {}: final validation MSE {:.4e}, {:.1} s",
+            r.hidden_layers, r.width, r.activation, r.final_validation_mse, r.seconds
+        );
+    })?;
+    let mut text = format!(
+        "Network sweep (Yang et al. 2022, Table 4): {} form, {used} of {} samples used, {} \
+         epochs each, batch {}, Adam lr {}, {} % validation (the same split for every run), \
+         {} run(s) at a time on {} thread(s)\n",
+        recipe.form,
+        samples.len(),
+        recipe.options.epochs,
+        recipe.options.batch_size,
+        recipe.options.learning_rate,
+        recipe.options.validation_fraction * 100.0,
+        args.sweep_jobs,
+        recipe.options.threads.unwrap_or(1)
+    );
+    text.push_str(&sweep::table(&rows));
+    if let Some(p) = &args.sweep_json {
+        let j = serde_json::json!({
+            "body": recipe.body,
+            "form": recipe.form,
+            "samples": samples.len(),
+            "used": used,
+            "options": recipe.options,
+            "jobs": args.sweep_jobs,
+            "best": sweep::best_row(&rows),
+            "rows": rows,
+        });
+        crate::scenario::save::write_atomic(p, format!("{j}\n").as_bytes()).map_err(|e| {
+            anyhow::anyhow!("--sweep-json {}: cannot write the file: {e}", p.display())
+        })?;
+        text.push_str(&format!("wrote {}\n", p.display()));
+    }
+    super::output::print_text(&text)
 }
