@@ -169,6 +169,12 @@ fn the_eight_forms_have_the_documented_widths_on_real_samples() {
         assert_eq!(x.len(), n * f.inputs(), "{f}");
         assert_eq!(y.len(), n * 3, "{f}");
         assert!(x.iter().chain(&y).all(|v| v.is_finite()), "{f}");
+        // Each form's true output decodes back to the true departure velocity.
+        for (k, row) in set.variables.iter().enumerate().step_by(37) {
+            let v = f.decode_velocity(row, &y[3 * k..3 * k + 3]);
+            let v0 = j2lambert::Vector3::from(row.v0_car);
+            assert!((v - v0).norm() < 1e-9 * v0.norm(), "{f}: {v:?} vs {v0:?}");
+        }
     }
     // The pieces are what the paper says they are, in its units.
     let first = (0..samples.len())
@@ -297,6 +303,36 @@ fn a_tiny_sweep_prints_one_row_per_combination_and_marks_a_best() {
     let best = j["best"].as_u64().unwrap() as usize;
     let mse = |k: usize| r[k]["final_validation_mse"].as_f64().unwrap();
     assert!(mse(best) <= mse(1 - best));
+    // Two runs at a time give the same numbers, in the same order.
+    let json2 = dir.join("sweep2.json");
+    let out = j2l(&[
+        "train",
+        "--body",
+        "earth",
+        "--count",
+        "300",
+        "--sweep",
+        "layers=1",
+        "width=4,8",
+        "--epochs",
+        "3",
+        "--threads",
+        "2",
+        "--sweep-jobs",
+        "2",
+        "--sweep-json",
+        json2.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let j2: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json2).unwrap()).unwrap();
+    for k in 0..2 {
+        assert_eq!(j2["rows"][k]["width"], r[k]["width"]);
+        assert_eq!(
+            j2["rows"][k]["final_validation_mse"],
+            r[k]["final_validation_mse"]
+        );
+    }
     // A bad spec is an error naming the key.
     let out = j2l(&["train", "--body", "earth", "--sweep", "depth=2"]);
     assert!(!out.status.success());
@@ -365,6 +401,11 @@ fn a_tiny_forms_run_writes_the_tables_and_the_training_curves() {
         forms
             .iter()
             .all(|f| f["history"].as_array().unwrap().len() == 2)
+    );
+    assert!(
+        forms
+            .iter()
+            .all(|f| f["velocity_error_km_s"]["median_km_s"].as_f64().unwrap() > 0.0)
     );
     let svg = std::fs::read_to_string(dir.join("forms.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.matches("<polyline").count() == 8);

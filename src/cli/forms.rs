@@ -17,7 +17,9 @@ use super::progress::bar;
 use super::samples::RangeArgs;
 use crate::body::Body;
 use crate::dynamics::PropagationOptions;
-use crate::learn::forms::{FormSet, PaperForm, Variable, build_form_set, paper, variables_matrix};
+use crate::learn::forms::{
+    FormSet, PaperForm, Variable, VelocityErrors, build_form_set, paper, variables_matrix,
+};
 use crate::learn::network::{Activation, MlpConfig, TrainOptions, TrainResult};
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::{Sample, generate_range};
@@ -80,6 +82,7 @@ struct VariableRow {
 struct FormRun {
     form: PaperForm,
     result: TrainResult,
+    errors: VelocityErrors,
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
@@ -158,15 +161,22 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         };
         let pb = bar(PaperForm::ALL.len() as u64, "forms");
         for form in PaperForm::ALL {
-            let result = crate::learn::forms::train_form(form, &set.variables, &config, &opts)?;
+            let t = crate::learn::forms::train_form(form, &set.variables, &config, &opts)?;
+            let result = t.result;
             eprintln!(
-                "{form}: final validation MSE {:.3e}, best {:.3e} at epoch {}, {:.1} s",
+                "{form}: final validation MSE {:.3e}, best {:.3e} at epoch {}, median velocity \
+                 error {:.2} m/s, {:.1} s",
                 result.history.last().map_or(f64::NAN, |r| r.validation_mse),
                 result.best_validation_mse,
                 result.best_epoch,
+                t.velocity_errors.median_km_s * 1e3,
                 result.seconds
             );
-            runs.push(FormRun { form, result });
+            runs.push(FormRun {
+                form,
+                result,
+                errors: t.velocity_errors,
+            });
             pb.inc(1);
         }
         pb.finish_and_clear();
@@ -464,21 +474,34 @@ fn fig3_text(runs: &[FormRun], batch: usize) -> String {
     }
     let mut order: Vec<&FormRun> = runs.iter().collect();
     order.sort_by(|a, b| final_mse(&a.result).total_cmp(&final_mse(&b.result)));
-    s.push_str("\nRanked by final validation MSE:\n");
+    s.push_str(
+        "\nRanked by final validation MSE; |v0 err| is the departure-velocity error of the \
+         best-epoch network on the validation rows, m/s (the Keplerian guess alone: median \
+         ",
+    );
     let _ = writeln!(
         s,
-        "{:>4}  {:<10} {:>12} {:>12} {:>6} {:>9}",
-        "rank", "form", "final MSE", "best MSE", "@epoch", "seconds"
+        "{:.2} m/s):",
+        runs.first()
+            .map_or(f64::NAN, |r| r.errors.keplerian_median_km_s * 1e3)
+    );
+    let _ = writeln!(
+        s,
+        "{:>4}  {:<10} {:>12} {:>12} {:>6} {:>12} {:>12} {:>12} {:>9}",
+        "rank", "form", "final MSE", "best MSE", "@epoch", "|v0 err| med", "mean", "p90", "seconds"
     );
     for (k, r) in order.iter().enumerate() {
         let _ = writeln!(
             s,
-            "{:>4}  {:<10} {:>12.3e} {:>12.3e} {:>6} {:>9.1}",
+            "{:>4}  {:<10} {:>12.3e} {:>12.3e} {:>6} {:>12.2} {:>12.2} {:>12.2} {:>9.1}",
             k + 1,
             r.form.name(),
             final_mse(&r.result),
             r.result.best_validation_mse,
             r.result.best_epoch,
+            r.errors.median_km_s * 1e3,
+            r.errors.mean_km_s * 1e3,
+            r.errors.p90_km_s * 1e3,
             r.result.seconds
         );
     }
@@ -553,6 +576,7 @@ fn report_json(
                 "final_validation_mse": final_mse(&r.result),
                 "best_validation_mse": r.result.best_validation_mse,
                 "best_epoch": r.result.best_epoch,
+                "velocity_error_km_s": r.errors,
                 "seconds": r.result.seconds,
                 "train_rows": r.result.train_count,
                 "validation_rows": r.result.validation_count,

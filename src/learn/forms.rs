@@ -422,30 +422,100 @@ impl std::fmt::Display for PaperForm {
     }
 }
 
+/// What a trained form's network gets wrong, in physical units, on its validation rows: the
+/// error |v0_predicted - v0| of the departure velocity it stands for (km/s), beside that of
+/// the Keplerian guess |v_d - v0| on the same rows. Unlike the MSE of standardised outputs,
+/// this compares forms with different outputs on one scale.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct VelocityErrors {
+    pub median_km_s: f64,
+    pub mean_km_s: f64,
+    /// 90th percentile.
+    pub p90_km_s: f64,
+    /// Median |v_d - v0| of the same rows: the Keplerian guess without any network.
+    pub keplerian_median_km_s: f64,
+}
+
+/// A form's training run and its velocity errors.
+#[derive(Clone, Debug)]
+pub struct FormTraining {
+    pub result: TrainResult,
+    pub velocity_errors: VelocityErrors,
+}
+
+impl PaperForm {
+    /// The departure velocity (km/s) that a raw (unstandardised) output of the form stands
+    /// for on the sample `row`: v0 itself, or v_d plus the correction, from Cartesian or
+    /// spherical components.
+    pub fn decode_velocity(self, row: &SampleVariables, out: &[f64]) -> Vector3<f64> {
+        let o = Vector3::new(out[0], out[1], out[2]);
+        let sph = || crate::kepler::from_spherical(&[out[0], out[1], out[2]]);
+        let vd = Vector3::from(row.vd_car);
+        match self.output_of() {
+            Variable::V0Car => o,
+            Variable::V0Sph => sph(),
+            Variable::Dv0Car => vd + o,
+            _ => vd + sph(),
+        }
+    }
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    if sorted.is_empty() {
+        return f64::NAN;
+    }
+    let k = ((sorted.len() - 1) as f64 * q).round() as usize;
+    sorted[k]
+}
+
 /// Trains the network `config` (its input and output counts are set from the form) on one
 /// form over `rows`: every input and output column standardised (z-score, fitted on all
 /// rows), then [`train`] with `opts`. With the same `opts.seed` and the same rows, every form
 /// gets the same validation split and minibatch order. The reported MSE is of standardised
-/// outputs, so it is comparable across forms as a fraction of each output's variance.
+/// outputs (a fraction of each output's variance); [`FormTraining::velocity_errors`] puts
+/// the best-epoch network's validation predictions in km/s.
 pub fn train_form(
     form: PaperForm,
     rows: &[SampleVariables],
     config: &MlpConfig,
     opts: &TrainOptions,
-) -> Result<TrainResult, LearnError> {
+) -> Result<FormTraining, LearnError> {
     if rows.is_empty() {
         return Err(LearnError::EmptyData(format!("no samples for {form}")));
     }
     let (x, y) = form.matrices(rows);
     let (ni, no) = (form.inputs(), form.outputs());
-    let xs = Standardizer::fit(&x, ni)?.apply_matrix(&x)?;
-    let ys = Standardizer::fit(&y, no)?.apply_matrix(&y)?;
+    let sx = Standardizer::fit(&x, ni)?;
+    let sy = Standardizer::fit(&y, no)?;
+    let (xs, ys) = (sx.apply_matrix(&x)?, sy.apply_matrix(&y)?);
     let config = MlpConfig {
         inputs: ni,
         outputs: no,
         ..*config
     };
-    train(&config, &xs, &ys, opts)
+    let result = train(&config, &xs, &ys, opts)?;
+    let (mut err, mut kep) = (Vec::new(), Vec::new());
+    let mut out = vec![0.0; no];
+    for &i in &result.validation_rows {
+        result.weights.forward(&xs[i * ni..(i + 1) * ni], &mut out);
+        sy.invert_in_place(&mut out);
+        let v = form.decode_velocity(&rows[i], &out);
+        let v0 = Vector3::from(rows[i].v0_car);
+        err.push((v - v0).norm());
+        kep.push(Vector3::from(rows[i].dv0_car).norm());
+    }
+    err.sort_by(f64::total_cmp);
+    kep.sort_by(f64::total_cmp);
+    let velocity_errors = VelocityErrors {
+        median_km_s: quantile(&err, 0.5),
+        mean_km_s: err.iter().sum::<f64>() / err.len().max(1) as f64,
+        p90_km_s: quantile(&err, 0.9),
+        keplerian_median_km_s: quantile(&kep, 0.5),
+    };
+    Ok(FormTraining {
+        result,
+        velocity_errors,
+    })
 }
 
 #[cfg(test)]
