@@ -72,6 +72,27 @@ pub fn line_chart_log_y(title: &str, x_label: &str, y_label: &str, series: &[Ser
             y + 4.0,
             d as i64
         ));
+        // Minor lines at 2 and 5 times the decade, labelled when the chart spans at most
+        // two decades.
+        for m in [2.0f64, 5.0] {
+            let y = y_of(m * 10f64.powf(d));
+            if d < d_hi - 1e-9 {
+                s.push_str(&format!(
+                    "<line x1=\"{left}\" y1=\"{y:.1}\" x2=\"{:.1}\" y2=\"{y:.1}\" \
+                     stroke=\"#eee\"/>\n",
+                    left + pw
+                ));
+                if d_hi - d_lo <= 2.0 {
+                    s.push_str(&format!(
+                        "<text x=\"{:.1}\" y=\"{:.1}\" text-anchor=\"end\" \
+                         fill=\"#666\">{m}e{}</text>\n",
+                        left - 6.0,
+                        y + 4.0,
+                        d as i64
+                    ));
+                }
+            }
+        }
         d += 1.0;
     }
     // x ticks: about 8 of them at round epochs.
