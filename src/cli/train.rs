@@ -238,7 +238,13 @@ fn run_sweep(
             "options": recipe.options,
             "jobs": args.sweep_jobs,
             "best": sweep::best_row(&rows),
-            "rows": rows,
+            "rows": rows.iter().map(|r| {
+                let paper = sweep::paper_table4(r.hidden_layers, r.width, r.activation);
+                let mut v = serde_json::to_value(r).expect("row serialises");
+                v["paper_mse"] = serde_json::json!(paper.map(|p| p.0));
+                v["paper_seconds"] = serde_json::json!(paper.map(|p| p.1));
+                v
+            }).collect::<Vec<_>>(),
         });
         crate::scenario::save::write_atomic(p, format!("{j}\n").as_bytes()).map_err(|e| {
             anyhow::anyhow!("--sweep-json {}: cannot write the file: {e}", p.display())

@@ -187,6 +187,37 @@ pub fn run_sweep(
     Ok((rows, data.rows))
 }
 
+/// The paper's Table 4 (S_dv2-Sph, 200,000 samples, 50,000 epochs, ReLU output layer,
+/// TensorFlow on its machine): (hidden layers, width, activation, MSE, training seconds).
+const PAPER_TABLE4: [(usize, usize, Activation, f64, f64); 18] = [
+    (2, 20, Activation::Relu, 9.423e-05, 762.0),
+    (2, 20, Activation::Tanh, 3.286e-05, 839.0),
+    (2, 50, Activation::Relu, 1.435e-05, 951.0),
+    (2, 50, Activation::Tanh, 1.226e-05, 1084.0),
+    (2, 100, Activation::Relu, 9.423e-06, 1210.0),
+    (2, 100, Activation::Tanh, 9.163e-06, 1425.0),
+    (3, 20, Activation::Relu, 2.423e-06, 1198.0),
+    (3, 20, Activation::Tanh, 2.154e-06, 1267.0),
+    (3, 50, Activation::Relu, 1.315e-06, 1347.0),
+    (3, 50, Activation::Tanh, 1.258e-06, 1523.0),
+    (3, 100, Activation::Relu, 5.631e-06, 1746.0),
+    (3, 100, Activation::Tanh, 1.226e-06, 1935.0),
+    (4, 20, Activation::Relu, 9.423e-06, 1648.0),
+    (4, 20, Activation::Tanh, 3.286e-06, 1864.0),
+    (4, 50, Activation::Relu, 7.522e-07, 1977.0),
+    (4, 50, Activation::Tanh, 4.816e-07, 2186.0),
+    (4, 100, Activation::Relu, 6.395e-05, 2361.0),
+    (4, 100, Activation::Tanh, 2.861e-05, 2643.0),
+];
+
+/// The paper's (MSE, training seconds) for a grid point of its Table 4, if it has one.
+pub fn paper_table4(layers: usize, width: usize, activation: Activation) -> Option<(f64, f64)> {
+    PAPER_TABLE4
+        .iter()
+        .find(|p| p.0 == layers && p.1 == width && p.2 == activation)
+        .map(|p| (p.3, p.4))
+}
+
 /// Index of the row with the lowest final validation MSE.
 pub fn best_row(rows: &[SweepRow]) -> Option<usize> {
     rows.iter()
@@ -199,11 +230,13 @@ pub fn best_row(rows: &[SweepRow]) -> Option<usize> {
         .map(|(i, _)| i)
 }
 
-/// The sweep as Table 4: one line per run, the best marked.
+/// The sweep as Table 4: one line per run, the best marked, with the paper's MSE and time
+/// where its Table 4 has the grid point (from its own form, budget and machine, so only the
+/// ordering compares, not the numbers).
 pub fn table(rows: &[SweepRow]) -> String {
     let best = best_row(rows);
     let mut s = format!(
-        "{:>6} {:>6} {:>10} {:>10} {:>7} {:>14} {:>14} {:>6} {:>10}\n",
+        "{:>6} {:>6} {:>10} {:>10} {:>7} {:>14} {:>14} {:>6} {:>10}   {:>10} {:>8}\n",
         "layers",
         "width",
         "activation",
@@ -212,12 +245,18 @@ pub fn table(rows: &[SweepRow]) -> String {
         "final val MSE",
         "best val MSE",
         "@epoch",
-        "train s"
+        "train s",
+        "paper MSE",
+        "paper s"
     );
     for (i, r) in rows.iter().enumerate() {
+        let paper = match paper_table4(r.hidden_layers, r.width, r.activation) {
+            Some((m, t)) => format!("{m:>10.3e} {t:>8.0}"),
+            None => format!("{:>10} {:>8}", "-", "-"),
+        };
         let _ = writeln!(
             s,
-            "{:>6} {:>6} {:>10} {:>10} {:>7} {:>14.4e} {:>14.4e} {:>6} {:>10.1}{}",
+            "{:>6} {:>6} {:>10} {:>10} {:>7} {:>14.4e} {:>14.4e} {:>6} {:>10.1}   {paper}{}",
             r.hidden_layers,
             r.width,
             r.activation.to_string(),
@@ -231,7 +270,12 @@ pub fn table(rows: &[SweepRow]) -> String {
         );
     }
     let total: f64 = rows.iter().map(|r| r.seconds).sum();
-    let _ = writeln!(s, "{} runs, {total:.1} s of training in all", rows.len());
+    let _ = writeln!(
+        s,
+        "{} runs, {total:.1} s of training in all. paper: Yang et al. 2022 Table 4 (S_dv2-Sph, \
+         200,000 samples, 50,000 epochs, ReLU output layer, TensorFlow; best 4 x 50 tanh).",
+        rows.len()
+    );
     s
 }
 
@@ -259,5 +303,10 @@ mod tests {
         }
         let twice = ["width=2".to_string(), "width=3".to_string()];
         assert!(SweepSpec::parse(&twice, 4, 50, Activation::Tanh).is_err());
+        assert_eq!(
+            paper_table4(4, 50, Activation::Tanh),
+            Some((4.816e-7, 2186.0))
+        );
+        assert_eq!(paper_table4(1, 50, Activation::Tanh), None);
     }
 }
