@@ -222,12 +222,6 @@ fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Writes `text` to `path` atomically (see [`crate::atomic_file`]).
-fn write_atomic(flag: &str, path: &Path, text: &str) -> anyhow::Result<()> {
-    crate::atomic_file::write_atomic(path, text.as_bytes())
-        .map_err(|e| anyhow::anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
-}
-
 fn fmt_num(x: f64, width: usize, prec: usize) -> String {
     if x.is_finite() {
         format!("{x:>width$.prec$}")
@@ -378,10 +372,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     s += &paper_text();
     print_text(&s)?;
     if let Some(p) = &args.json {
-        write_atomic("--json", p, &format!("{}\n", report_json(&rows)))?;
+        super::output::write_report("--json", p, &format!("{}\n", report_json(&rows)))?;
     }
     if let Some(p) = &args.csv {
-        write_atomic("--csv", p, &report_csv(&rows))?;
+        super::output::write_report("--csv", p, &report_csv(&rows))?;
     }
     Ok(())
 }
@@ -590,7 +584,7 @@ fn run_stress(
     s += &stress_paper_text(&rows);
     print_text(&s)?;
     if let Some(p) = &args.json {
-        write_atomic(
+        super::output::write_report(
             "--json",
             p,
             &format!(
@@ -600,7 +594,7 @@ fn run_stress(
         )?;
     }
     if let Some(p) = &args.csv {
-        write_atomic("--csv", p, &stress_csv(&rows))?;
+        super::output::write_report("--csv", p, &stress_csv(&rows))?;
     }
     Ok(())
 }
@@ -687,7 +681,7 @@ fn run_monte_carlo(
             "machine": {"cores": cores(), "cpu": cpu_model()},
             "monte_carlo": rows,
         });
-        write_atomic("--json", p, &format!("{j}\n"))?;
+        super::output::write_report("--json", p, &format!("{j}\n"))?;
     }
     Ok(())
 }

@@ -221,7 +221,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                     })
                     .collect::<Vec<_>>(),
             );
-            write_file("--svg", p, &chart)?;
+            super::output::write_report("--svg", p, &chart)?;
             writeln!(text, "\nwrote the chart to {}", p.display())?;
             Some(p.clone())
         }
@@ -240,7 +240,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             &config,
             svg_written.as_deref(),
         );
-        write_file("--json", p, &format!("{j}\n"))?;
+        super::output::write_report("--json", p, &format!("{j}\n"))?;
         writeln!(text, "wrote every number to {}", p.display())?;
     }
     super::output::print_text(&text)
@@ -276,11 +276,6 @@ fn generate(
     }
     pb.finish_and_clear();
     Ok(out)
-}
-
-fn write_file(flag: &str, path: &Path, text: &str) -> anyhow::Result<()> {
-    crate::scenario::save::write_atomic(path, text.as_bytes())
-        .map_err(|e| anyhow::anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
 }
 
 /// A number with about 4 significant digits, in a fixed or exponent form by size.

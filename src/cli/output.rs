@@ -26,3 +26,10 @@ pub fn print_text(text: &str) -> anyhow::Result<()> {
 pub fn fmt_vec(v: &Vector3<f64>, decimals: usize) -> String {
     format!("[{:.d$}, {:.d$}, {:.d$}]", v.x, v.y, v.z, d = decimals)
 }
+
+/// Writes a report file named by a command-line flag (`--json FILE`, `--csv FILE`, ...)
+/// atomically (see [`crate::atomic_file`]); the error names the flag and the path.
+pub fn write_report(flag: &str, path: &std::path::Path, text: &str) -> anyhow::Result<()> {
+    crate::atomic_file::write_atomic(path, text.as_bytes())
+        .map_err(|e| anyhow::anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
+}

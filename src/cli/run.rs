@@ -7,7 +7,6 @@
 use super::output::{json_vec, print_text};
 use super::parse;
 use super::scenario_arg::load_scenario;
-use crate::scenario::save::write_atomic;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
 use crate::solve::Method;
@@ -64,10 +63,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     print_text(&s)?;
     if let Some(p) = &args.json {
         let j = report_json(&sc.name, &plan.body.name, &results, &totals, &issues);
-        write_atomic(p, format!("{j}\n").as_bytes())?;
+        super::output::write_report("--json", p, &format!("{j}\n"))?;
     }
     if let Some(p) = &args.csv {
-        write_atomic(p, report_csv(&results).as_bytes())?;
+        super::output::write_report("--csv", p, &report_csv(&results))?;
     }
     if !issues.is_empty() {
         anyhow::bail!(

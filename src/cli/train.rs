@@ -246,9 +246,7 @@ fn run_sweep(
                 v
             }).collect::<Vec<_>>(),
         });
-        crate::scenario::save::write_atomic(p, format!("{j}\n").as_bytes()).map_err(|e| {
-            anyhow::anyhow!("--sweep-json {}: cannot write the file: {e}", p.display())
-        })?;
+        super::output::write_report("--sweep-json", p, &format!("{j}\n"))?;
         text.push_str(&format!("wrote {}\n", p.display()));
     }
     super::output::print_text(&text)
