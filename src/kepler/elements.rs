@@ -77,12 +77,14 @@ pub fn from_rp_ra(rp: f64, ra: f64) -> (f64, f64) {
     ((rp + ra) / 2.0, (ra - rp) / (ra + rp))
 }
 
-fn wrap_tau(x: f64) -> f64 {
+/// `x` wrapped into [0, 2 pi).
+pub(crate) fn wrap_tau(x: f64) -> f64 {
     let y = x.rem_euclid(TAU);
     if y >= TAU { 0.0 } else { y }
 }
 
-fn wrap_pi(x: f64) -> f64 {
+/// `x` wrapped into (-pi, pi].
+pub(crate) fn wrap_pi(x: f64) -> f64 {
     let y = wrap_tau(x);
     if y > PI { y - TAU } else { y }
 }

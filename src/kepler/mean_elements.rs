@@ -44,7 +44,6 @@
 use super::elements::{Elements, elements_from_state, mean_to_true_anomaly, true_to_mean_anomaly};
 use super::kepler_propagate::KeplerError;
 use crate::Vector3;
-use std::f64::consts::{PI, TAU};
 
 /// Classical elements with the mean anomaly in place of the true anomaly: the element set of
 /// Brouwer's theory. Holds either osculating or mean values. Units km, rad.
@@ -131,15 +130,7 @@ impl MeanAnomalyElements {
     }
 }
 
-fn wrap_tau(x: f64) -> f64 {
-    let y = x.rem_euclid(TAU);
-    if y >= TAU { 0.0 } else { y }
-}
-
-fn wrap_pi(x: f64) -> f64 {
-    let y = wrap_tau(x);
-    if y > PI { y - TAU } else { y }
-}
+use super::elements::{wrap_pi, wrap_tau};
 
 fn check_elliptic(a: f64, e: f64) -> Result<(), KeplerError> {
     if a.is_finite() && a > 0.0 && e.is_finite() && (0.0..1.0).contains(&e) {
@@ -332,6 +323,7 @@ pub fn mean_elements_from_state(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::f64::consts::PI;
 
     const RJ: f64 = 71492.0;
     const J2: f64 = 1.4736e-2;

@@ -31,14 +31,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     // Narrow panes leave mu and J2 to the detail lines.
     let full = table_a.width >= 76;
     let keep = |k: usize| full || !(k == 2 || k == 4);
-    let pick = |cells: Vec<Cell<'static>>| -> Vec<Cell<'static>> {
-        cells
-            .into_iter()
-            .enumerate()
-            .filter(|(k, _)| keep(*k))
-            .map(|(_, c)| c)
-            .collect()
-    };
+    let pick = |cells: Vec<Cell<'static>>| super::kept(cells, keep);
     let header = Row::new(pick(
         [
             "",
@@ -91,30 +84,24 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             ]))
         })
         .collect();
-    let widths: Vec<Constraint> = [
-        Constraint::Length(1),
-        Constraint::Length(8),
-        Constraint::Length(11),
-        Constraint::Length(7),
-        Constraint::Length(10),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Length(7),
-        Constraint::Min(8),
-    ]
-    .into_iter()
-    .enumerate()
-    .filter(|(k, _)| keep(*k))
-    .map(|(_, c)| c)
-    .collect();
+    let widths: Vec<Constraint> = super::kept(
+        [
+            Constraint::Length(1),
+            Constraint::Length(8),
+            Constraint::Length(11),
+            Constraint::Length(7),
+            Constraint::Length(10),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Length(7),
+            Constraint::Min(8),
+        ],
+        keep,
+    );
     let focused = app.focus == Pane::Bodies;
     let table = Table::new(rows, widths)
         .header(header)
-        .row_highlight_style(if focused {
-            t.selected()
-        } else {
-            t.selected_unfocused()
-        });
+        .row_highlight_style(super::selection_style(t, focused));
     let mut state = TableState::default().with_selected(Some(app.body_sel));
     f.render_stateful_widget(table, table_a, &mut state);
 

@@ -85,13 +85,10 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         let route = table_a.width >= 60;
         let tof = table_a.width >= 50;
         let keep = |k: usize| (route || k != 2) && (tof || k != 3);
-        let header = Row::new(
-            ["#", "leg", "from → to", "tof", "revs", "status"]
-                .into_iter()
-                .enumerate()
-                .filter(|(k, _)| keep(*k))
-                .map(|(_, h)| Cell::from(h)),
-        )
+        let header = Row::new(super::kept(
+            ["#", "leg", "from → to", "tof", "revs", "status"].map(Cell::from),
+            keep,
+        ))
         .style(t.header());
         let rows: Vec<Row> = app
             .legs
@@ -113,36 +110,24 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                     Cell::from(s.revs.clone()),
                     Cell::from(Span::styled(st, style)),
                 ];
-                Row::new(
-                    cells
-                        .into_iter()
-                        .enumerate()
-                        .filter(|(k, _)| keep(*k))
-                        .map(|(_, c)| c),
-                )
+                Row::new(super::kept(cells, keep))
             })
             .collect();
-        let widths: Vec<Constraint> = [
-            Constraint::Length(2),
-            Constraint::Fill(3),
-            Constraint::Fill(2),
-            Constraint::Length(8),
-            Constraint::Length(7),
-            Constraint::Length(9),
-        ]
-        .into_iter()
-        .enumerate()
-        .filter(|(k, _)| keep(*k))
-        .map(|(_, c)| c)
-        .collect();
+        let widths: Vec<Constraint> = super::kept(
+            [
+                Constraint::Length(2),
+                Constraint::Fill(3),
+                Constraint::Fill(2),
+                Constraint::Length(8),
+                Constraint::Length(7),
+                Constraint::Length(9),
+            ],
+            keep,
+        );
         let focused = app.focus == Pane::Legs;
         let table = Table::new(rows, widths)
             .header(header)
-            .row_highlight_style(if focused {
-                t.selected()
-            } else {
-                t.selected_unfocused()
-            });
+            .row_highlight_style(super::selection_style(t, focused));
         let mut state = TableState::default().with_selected(Some(app.leg_sel));
         f.render_stateful_widget(table, table_a, &mut state);
     }

@@ -22,6 +22,25 @@ use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Borders, Clear, Paragraph, Wrap};
 
+/// The items whose position `keep` accepts: narrow panes drop some table columns.
+pub(crate) fn kept<T>(items: impl IntoIterator<Item = T>, keep: impl Fn(usize) -> bool) -> Vec<T> {
+    items
+        .into_iter()
+        .enumerate()
+        .filter(|(k, _)| keep(*k))
+        .map(|(_, x)| x)
+        .collect()
+}
+
+/// The selection style of a table in a focused or unfocused pane.
+pub(crate) fn selection_style(t: &super::theme::Theme, focused: bool) -> Style {
+    if focused {
+        t.selected()
+    } else {
+        t.selected_unfocused()
+    }
+}
+
 /// Draws the whole screen.
 pub fn draw(f: &mut Frame, app: &App) {
     let area = f.area();

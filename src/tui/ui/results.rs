@@ -112,14 +112,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     // Narrow panes keep the total Δv only; the detail lines give departure and arrival.
     let full = table_a.width >= 78;
     let keep = |k: usize| full || !(k == 2 || k == 3);
-    let pick = |cells: Vec<Cell<'static>>| -> Vec<Cell<'static>> {
-        cells
-            .into_iter()
-            .enumerate()
-            .filter(|(k, _)| keep(*k))
-            .map(|(_, c)| c)
-            .collect()
-    };
+    let pick = |cells: Vec<Cell<'static>>| super::kept(cells, keep);
     let header = Row::new(pick(
         [
             "method", "conv", "Δv dep", "Δv arr", "Δv tot", "miss km", "iter", "prop", "ms", "×sn",
@@ -178,11 +171,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     let table = Table::new(rows, widths)
         .header(header)
         .column_spacing(1)
-        .row_highlight_style(if focused {
-            t.selected()
-        } else {
-            t.selected_unfocused()
-        });
+        .row_highlight_style(super::selection_style(t, focused));
     let mut state = TableState::default().with_selected(Some(app.method_sel));
     f.render_stateful_widget(table, table_a, &mut state);
 
