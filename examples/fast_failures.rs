@@ -1,5 +1,5 @@
 //! The hard legs of the default bench for `fast`: every case (seed 5052022, N = 0..10,
-//! `per-N` cases each, default 500) that `fast` fails or needs more than 12 iterations for,
+//! `per-N` cases each, default 500) that `fast` fails or takes more than 2 ms on,
 //! with what `sn` and `hl` do on it and fast's message (its hand-overs).
 //!
 //! `cargo run --release --example fast_failures -- [per-N]`
@@ -20,7 +20,7 @@ fn main() {
         for k in 0..per {
             let c = case_at(&body, &ranges, revs, DEFAULT_SEED, k);
             let s = solve_with_model(&c.leg, Method::Fast, &opts, Some(model)).unwrap();
-            if !s.converged || s.iterations > 12 {
+            if !s.converged || s.seconds > 2e-3 {
                 let sn = solve_with_model(&c.leg, Method::Sn, &opts, None).unwrap();
                 let hl = solve_with_model(&c.leg, Method::Hl, &opts, None).unwrap();
                 println!(

@@ -25,11 +25,11 @@
 //!    (DOP853's cost falls as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the
 //!    expectation is re-measured tighter, and only the last iterate is propagated at the
 //!    leg's tolerance — that propagation is also the verification.
-//! 4. Degenerate geometry: within [`NEAR_DEGENERATE_SIN`] of 0/180/360 degrees a moved aim
-//!    point swings the Keplerian plane, so the virtual target is skipped; when rf lies on
-//!    r0's ray (360 degrees), where the Keplerian solution is a radial line through the
-//!    centre, the start is the orbit of period tof / (N + 1) tangential at r0 in the normal's
-//!    plane ([`full_turn_start`]).
+//! 4. Degenerate geometry: when rf lies so close to r0's line that moving the aim point by the
+//!    miss swings the Keplerian plane ([`plane_swings`]: 180/360-degree legs), the virtual
+//!    target is skipped; when rf lies on r0's ray (360 degrees) and the Keplerian solution is
+//!    a nearly radial line through the centre, the start is the orbit of period tof / (N + 1)
+//!    tangential at r0 in the normal's plane ([`full_turn_start`]).
 //! 5. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
 //!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
 //!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
@@ -54,14 +54,24 @@ pub const VT_CAP: usize = 30;
 pub const VT_MAX_RATIO: f64 = 0.5;
 /// Broyden iterations before falling back to finite-difference Newton.
 pub const BROYDEN_CAP: usize = 40;
+/// Iterations of one finite-difference Newton run in the fallbacks (except on degenerate
+/// 180/360-degree legs, where Newton converges slowly): Newton that has not converged in this
+/// many is wandering (before this cap, one run on the default bench took
+/// the whole 2000-iteration cap and then the `hl` fallback converged).
+pub const NEWTON_RUN_CAP: usize = 40;
 /// Steps that reduce the miss by less than half before falling back.
 pub const MAX_STALLS: usize = 4;
 /// Relative tolerance of the first propagation, of the Keplerian solution: its deviation is
 /// the first virtual-target step, whose result misses by ~(N + 1) x 5e-4 of it.
 pub const FIRST_REL_TOL: f64 = 1e-9;
-/// Below this sine of the transfer angle (about 1.1 degrees from 0, 180 or 360) the virtual
-/// target is skipped for Broyden on v0.
-pub const NEAR_DEGENERATE_SIN: f64 = 0.02;
+/// The virtual target is skipped (for Broyden on v0) when rf's distance from r0's line is
+/// below this many times the miss to correct (see [`plane_swings`]).
+pub const PLANE_SWING_MARGIN: f64 = 1.0;
+/// A 360-degree start is considered below this sine of the transfer angle ...
+pub const FULL_TURN_SIN: f64 = 1e-3;
+/// ... when the Keplerian solution's angular momentum is below this fraction of the periodic
+/// orbit's (a nearly radial arc).
+pub const RADIAL_H_RATIO: f64 = 0.2;
 
 /// One virtual-target step from the Keplerian solution leaves about this fraction of its
 /// miss per revolution of the leg (measured medians on random Jupiter legs: 2.4e-4 at N = 0,
@@ -81,7 +91,7 @@ pub fn solve(
 ) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
-    let full_turn = full_turn_start(leg);
+    let full_turn = full_turn_start(leg, &kep.v0);
     sh.iteration_propagation = loosened(&opts.propagation, FIRST_REL_TOL);
     let mut first = sh.evaluate(full_turn.unwrap_or(kep.v0));
     // A miss not far above this propagation's own error (J2 = 0, or a tiny J2 effect) says
@@ -104,7 +114,7 @@ pub fn solve(
              line): started from the orbit of period tof / (N + 1) tangential at r0"
                 .to_string(),
         )
-    } else if near_degenerate(leg) {
+    } else if plane_swings(leg, first.miss_km) {
         Err(
             "r0 and rf are nearly (anti-)parallel, where the virtual target swings the transfer \
              plane"
@@ -120,7 +130,15 @@ pub fn solve(
                 .best()
                 .map_or((kep.v0, first.miss_km), |b| (b.v0, b.miss_km));
             let network = network_fallback(leg, model, kep.v0, &first);
-            let (stop, note) = broyden(&mut sh, from, expected, cap, kep.v0, network);
+            // Degenerate geometry makes Newton converge slowly (a nearly singular Jacobian):
+            // let its runs take the whole cap there.
+            let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
+            let restarts = Restarts {
+                kepler_v0: kep.v0,
+                network,
+                run_cap: if degenerate { cap } else { NEWTON_RUN_CAP },
+            };
+            let (stop, note) = broyden(&mut sh, from, expected, cap, restarts);
             let note = with_note(Some(format!("{why}: continued with Broyden")), note);
             (stop, note)
         }
@@ -146,13 +164,13 @@ fn network_fallback(
     (start.v0 != v_d).then_some(start.v0)
 }
 
-/// For a leg whose rf lies on r0's ray (within [`NEAR_DEGENERATE_SIN`]), where the only
-/// Keplerian transfer between different radii after whole turns is a radial line: the orbits
-/// through r0 with period tof / (N + 1) in the plane of the leg's normal, one per flight-path
-/// angle of `angles_deg` (they all return to r0 under two-body motion; J2 picks among them).
-/// `None` for other legs, or when no bound orbit has that period at r0.
+/// For a leg whose rf lies on r0's ray, where the only Keplerian transfer between different
+/// radii after whole turns is (nearly) a radial line: the orbits through r0 with period
+/// tof / (N + 1) in the plane of the leg's normal, one per flight-path angle of `angles_deg`
+/// (they all return to r0 under two-body motion; J2 picks among them). `None` for other legs,
+/// or when no bound orbit has that period at r0.
 fn full_turn_starts(leg: &Leg, angles_deg: &[f64]) -> Option<Vec<Vector3<f64>>> {
-    if !near_degenerate(leg) || leg.r0.dot(&leg.rf) <= 0.0 {
+    if sin_transfer(leg) >= FULL_TURN_SIN || leg.r0.dot(&leg.rf) <= 0.0 {
         return None;
     }
     let n = leg
@@ -185,22 +203,32 @@ fn full_turn_starts(leg: &Leg, angles_deg: &[f64]) -> Option<Vec<Vector3<f64>>> 
     )
 }
 
-/// The start of a 360-degree leg: the tangential candidate of [`full_turn_starts`].
-/// (Starting instead from the candidate with the smallest miss converged less often:
-/// 67/36/32/25/20 % of the stress legs at N = 0/1/2/5/10 against 84/53/54/44/30 %.)
-fn full_turn_start(leg: &Leg) -> Option<Vector3<f64>> {
-    full_turn_starts(leg, &[0.0])?.into_iter().next()
+/// The start of a 360-degree leg whose Keplerian solution `kepler_v0` is nearly radial (its
+/// angular momentum below [`RADIAL_H_RATIO`] of the periodic orbit's): the tangential
+/// candidate of [`full_turn_starts`]. (Starting instead from the candidate with the smallest
+/// miss converged less often: 67/36/32/25/20 % of the stress legs at N = 0/1/2/5/10 against
+/// 84/53/54/44/30 %.)
+fn full_turn_start(leg: &Leg, kepler_v0: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let v = full_turn_starts(leg, &[0.0])?.into_iter().next()?;
+    let radial = leg.r0.cross(kepler_v0).norm() < RADIAL_H_RATIO * leg.r0.cross(&v).norm();
+    radial.then_some(v)
+}
+
+/// Sine of the angle between r0 and rf.
+fn sin_transfer(leg: &Leg) -> f64 {
+    leg.r0.normalize().cross(&leg.rf.normalize()).norm()
+}
+
+/// Whether rf is so close to r0's line (its distance from it below [`PLANE_SWING_MARGIN`]
+/// times the miss to correct) that moving the aim point by the miss swings the Keplerian
+/// plane, so the virtual target cannot contract.
+fn plane_swings(leg: &Leg, miss_km: f64) -> bool {
+    sin_transfer(leg) * leg.rf.norm() < PLANE_SWING_MARGIN * miss_km
 }
 
 /// The expected miss ratio of the first virtual-target step on `leg`.
 fn vt_ratio_prior(leg: &Leg) -> f64 {
     VT_RATIO_PER_REV * (leg.revs as f64 + 1.0)
-}
-
-/// Whether r0 and rf are within [`NEAR_DEGENERATE_SIN`] of (anti-)parallel, where moving the
-/// aim point swings the Keplerian plane and the virtual target does not contract.
-fn near_degenerate(leg: &Leg) -> bool {
-    leg.r0.normalize().cross(&leg.rf.normalize()).norm() < NEAR_DEGENERATE_SIN
 }
 
 /// Last resort when every full-step correction failed (measured: 3 of 800 random Jupiter legs
@@ -369,10 +397,8 @@ fn broyden(
     v_start: Vector3<f64>,
     first_expected_km: f64,
     cap: usize,
-    kepler_v0: Vector3<f64>,
-    network: Option<Vector3<f64>>,
+    restarts: Restarts,
 ) -> (Stop, Option<String>) {
-    let restarts = Restarts { kepler_v0, network };
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
     let scale = error_scale_km(sh.leg);
@@ -488,6 +514,8 @@ struct Restarts {
     kepler_v0: Vector3<f64>,
     /// The network's guess, when the leg's body has a model.
     network: Option<Vector3<f64>>,
+    /// Iterations of one Newton run.
+    run_cap: usize,
 }
 
 /// Forward-difference Newton at the leg's tolerance from `from` (the `dnn` correction).
@@ -505,7 +533,10 @@ fn fall_back(
     let fd = Jacobian::ForwardDifference {
         dv_km_s: FD_STEP_KM_S,
     };
-    let mut stop = sh.newton(from, fd, cap);
+    // Each Newton run gets a bounded share of the cap: one that has not converged in
+    // NEWTON_RUN_CAP iterations is wandering, and the next start (or hl) does better.
+    let run_cap = |sh: &Shooter| (sh.iterations + restarts.run_cap).min(cap);
+    let mut stop = sh.newton(from, fd, run_cap(sh));
     let mut note =
         format!("{why}: fell back to finite-difference Newton after {after} Broyden iterations");
     let starts = [
@@ -517,7 +548,7 @@ fn fall_back(
         if stop == Stop::Converged || start == from || sh.iterations >= cap {
             break;
         }
-        stop = sh.newton(start, fd, cap);
+        stop = sh.newton(start, fd, run_cap(sh));
         note += &format!(", restarted it from {name}");
     }
     (stop, Some(note))
