@@ -13,8 +13,13 @@
 //!   forward-difference Jacobian (Yang et al. 2022, Sec. II.B) — the baseline `sn`.
 //! - [`hl`](crate::solve::hl): homotopic perturbed Lambert in virtual-target form (after
 //!   Yang, Luo, Zhang & Tang, JGCD 2015) — the baseline `hl`.
+//! - [`dnn`](crate::solve::dnn): the paper's method, the network's guess
+//!   ([`guess`](crate::solve::guess)) then the Newton of `sn`.
+//! - [`fast`](crate::solve::fast): the default, a virtual-target iteration from the Keplerian
+//!   solution's own miss with inexact propagations and layered fallbacks, down to
+//!   [`continuation`](crate::solve::continuation) in J2.
 //!
-//! Adding a method (e.g. one that starts from a neural-network guess): a `Method` variant, a
+//! Adding a method: a `Method` variant, a
 //! file with `pub fn solve(leg, opts) -> Result<Solution, SolveError>` that drives a
 //! [`Shooter`](crate::solve::shooting::Shooter) — [`Shooter::newton`](crate::solve::shooting::Shooter::newton)
 //! from its own starting velocity, then [`Shooter::finish`](crate::solve::shooting::Shooter::finish)
@@ -56,7 +61,8 @@ use std::str::FromStr;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Method {
-    /// The default: network guess, Broyden correction with inexact propagations ([`fast`]).
+    /// The default: virtual target from the Keplerian miss with inexact propagations and
+    /// fallbacks ([`fast`]).
     Fast,
     /// The paper's method: network guess, forward-difference Newton ([`dnn`]).
     Dnn,
@@ -212,13 +218,15 @@ impl From<LambertError> for SolveError {
 }
 
 /// Solves `leg` with `method` (see the module documentation for the contract), without a
-/// network: `fast` and `dnn` then start from the Keplerian guess and say so.
+/// network: `dnn` then starts from the Keplerian guess and says so, and `fast` loses only its
+/// network restart.
 pub fn solve(leg: &Leg, method: Method, opts: &SolveOptions) -> Result<Solution, SolveError> {
     solve_with_model(leg, method, opts, None)
 }
 
-/// Solves `leg` with `method`; `fast` and `dnn` start from `model`'s guess (the model of the
-/// leg's body, e.g. from [`crate::learn::library::ModelLibrary::get`]).
+/// Solves `leg` with `method`; `dnn` starts from `model`'s guess and `fast` uses it as a Newton
+/// restart (the model of the leg's body, e.g. from
+/// [`crate::learn::library::ModelLibrary::get`]).
 pub fn solve_with_model(
     leg: &Leg,
     method: Method,
