@@ -127,9 +127,10 @@ fn check_counters(s: &Solution) {
         }
         Method::Fast => {
             // One Keplerian start and at most one solve per virtual-target iteration (and
-            // hl's own start when it falls back to hl).
+            // hl's own start when it falls back to hl); at most one propagation with partials
+            // per iteration (Broyden's first, its Newton fallback's, continuation's).
             assert!(s.kepler_solves >= 1 && s.kepler_solves <= 2 + s.iterations);
-            assert!(s.stm_propagations <= 1);
+            assert!(s.stm_propagations <= 1 + s.iterations);
         }
     }
     if s.method != Method::Fast {

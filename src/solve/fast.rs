@@ -34,7 +34,8 @@
 //!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
 //!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
 //!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
-//!    falls back to forward-difference Newton at the leg's tolerance from the best iterate,
+//!    falls back to Newton at the leg's tolerance (velocity partials; forward differences on
+//!    degenerate legs) from the best iterate,
 //!    then from the network's guess (when the body has a model), then from the Keplerian
 //!    solution; if even that fails, `hl`'s damped homotopy, then J2 continuation
 //!    ([`super::continuation`]). Each hand-over is said in the message.
@@ -52,9 +53,9 @@ pub const MAX_ITERATIONS: usize = 2000;
 pub const VT_CAP: usize = 30;
 /// A virtual-target iteration that shrinks the miss by less than this hands over to Broyden.
 pub const VT_MAX_RATIO: f64 = 0.5;
-/// Broyden iterations before falling back to finite-difference Newton.
+/// Broyden iterations before falling back to Newton.
 pub const BROYDEN_CAP: usize = 40;
-/// Iterations of one finite-difference Newton run in the fallbacks (except on degenerate
+/// Iterations of one Newton run in the fallbacks (except on degenerate
 /// 180/360-degree legs, where Newton converges slowly): Newton that has not converged in this
 /// many is wandering (before this cap, one run on the default bench took
 /// the whole 2000-iteration cap and then the `hl` fallback converged).
@@ -137,6 +138,15 @@ pub fn solve(
                 kepler_v0: kep.v0,
                 network,
                 run_cap: if degenerate { cap } else { NEWTON_RUN_CAP },
+                // Near-singular there, the exact Jacobian steps too far; forward differences
+                // (sn's) converge.
+                jacobian: if degenerate {
+                    Jacobian::ForwardDifference {
+                        dv_km_s: FD_STEP_KM_S,
+                    }
+                } else {
+                    Jacobian::VelocityPartials
+                },
             };
             let (stop, note) = broyden(&mut sh, from, expected, cap, restarts);
             let note = with_note(Some(format!("{why}: continued with Broyden")), note);
@@ -391,7 +401,7 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
 }
 
 /// Broyden iteration from `v_start`; returns why it stopped and, if it fell back to
-/// finite-difference Newton, a note saying so.
+/// Newton, a note saying so.
 fn broyden(
     sh: &mut Shooter,
     v_start: Vector3<f64>,
@@ -516,11 +526,14 @@ struct Restarts {
     network: Option<Vector3<f64>>,
     /// Iterations of one Newton run.
     run_cap: usize,
+    /// The Newton runs' Jacobian.
+    jacobian: Jacobian,
 }
 
-/// Forward-difference Newton at the leg's tolerance from `from` (the `dnn` correction).
+/// Newton at the leg's tolerance from `from`, with the exact (velocity-partials) Jacobian on
+/// ordinary legs and forward differences on degenerate ones.
 /// If that fails too, it restarts from the network's guess (when there is a model), then
-/// from the Keplerian solution (which is then `sn`), so `fast` converges wherever `sn` does.
+/// from the Keplerian solution (`sn`'s start, with the exact Jacobian).
 fn fall_back(
     sh: &mut Shooter,
     from: Vector3<f64>,
@@ -530,15 +543,15 @@ fn fall_back(
 ) -> (Stop, Option<String>) {
     sh.iteration_propagation = sh.opts.propagation;
     let after = sh.iterations;
-    let fd = Jacobian::ForwardDifference {
-        dv_km_s: FD_STEP_KM_S,
-    };
+    // On ordinary legs the exact Jacobian costs ~1.8 propagations per iteration against
+    // forward differences' 4 (measured on the default bench: fast's mean time 0.27-0.37 of
+    // sn's instead of 0.28-0.40).
+    let jacobian = restarts.jacobian;
     // Each Newton run gets a bounded share of the cap: one that has not converged in
     // NEWTON_RUN_CAP iterations is wandering, and the next start (or hl) does better.
     let run_cap = |sh: &Shooter| (sh.iterations + restarts.run_cap).min(cap);
-    let mut stop = sh.newton(from, fd, run_cap(sh));
-    let mut note =
-        format!("{why}: fell back to finite-difference Newton after {after} Broyden iterations");
+    let mut stop = sh.newton(from, jacobian, run_cap(sh));
+    let mut note = format!("{why}: fell back to Newton after {after} Broyden iterations");
     let starts = [
         (restarts.network, "the network's guess"),
         (Some(restarts.kepler_v0), "the Keplerian solution"),
@@ -548,7 +561,7 @@ fn fall_back(
         if stop == Stop::Converged || start == from || sh.iterations >= cap {
             break;
         }
-        stop = sh.newton(start, fd, run_cap(sh));
+        stop = sh.newton(start, jacobian, run_cap(sh));
         note += &format!(", restarted it from {name}");
     }
     (stop, Some(note))
