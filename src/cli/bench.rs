@@ -222,6 +222,23 @@ fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The statistics columns shared by the per-N and the stress tables, from iterations to /hl.
+fn row_stats(r: &Row) -> String {
+    [
+        fmt_num(r.mean_iterations, 8, 1),
+        fmt_num(r.mean_propagations, 8, 1),
+        fmt_sci(r.mean_seconds, 10),
+        fmt_sci(r.median_seconds, 10),
+        fmt_sci(r.p95_seconds, 10),
+        fmt_sci(r.seconds_per_iteration, 10),
+        fmt_num(r.median_propagation_equivalents, 8, 1),
+        fmt_num(r.mean_propagation_equivalents, 8, 1),
+        fmt_num(r.time_over_sn.unwrap_or(f64::NAN), 8, 3),
+        fmt_num(r.time_over_hl.unwrap_or(f64::NAN), 8, 3),
+    ]
+    .join(" ")
+}
+
 fn fmt_num(x: f64, width: usize, prec: usize) -> String {
     if x.is_finite() {
         format!("{x:>width$.prec$}")
@@ -259,21 +276,12 @@ pub fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         s += &format!(
-            "{:>3} {:<6} {:>6} {} {} {} {} {} {} {} {} {} {} {}\n",
+            "{:>3} {:<6} {:>6} {} {}\n",
             r.revs,
             r.method.to_string(),
             r.cases,
             fmt_num(r.convergence_ratio, 6, 3),
-            fmt_num(r.mean_iterations, 8, 1),
-            fmt_num(r.mean_propagations, 8, 1),
-            fmt_sci(r.mean_seconds, 10),
-            fmt_sci(r.median_seconds, 10),
-            fmt_sci(r.p95_seconds, 10),
-            fmt_sci(r.seconds_per_iteration, 10),
-            fmt_num(r.median_propagation_equivalents, 8, 1),
-            fmt_num(r.mean_propagation_equivalents, 8, 1),
-            fmt_num(r.time_over_sn.unwrap_or(f64::NAN), 8, 3),
-            fmt_num(r.time_over_hl.unwrap_or(f64::NAN), 8, 3),
+            row_stats(r),
         );
     }
     s
@@ -457,7 +465,7 @@ pub fn stress_table(rows: &[StressRow]) -> String {
     for sr in rows {
         let r = &sr.row;
         s += &format!(
-            "{:>5} {:>3} {:<6} {:>6} {} {} {} {} {} {} {} {} {} {} {} {} {}\n",
+            "{:>5} {:>3} {:<6} {:>6} {} {} {} {}\n",
             sr.angle_deg,
             r.revs,
             r.method.to_string(),
@@ -465,16 +473,7 @@ pub fn stress_table(rows: &[StressRow]) -> String {
             fmt_num(r.convergence_ratio, 6, 3),
             fmt_num(sr.known_solution_ratio, 6, 3),
             fmt_num(sr.impact_ratio, 6, 3),
-            fmt_num(r.mean_iterations, 8, 1),
-            fmt_num(r.mean_propagations, 8, 1),
-            fmt_sci(r.mean_seconds, 10),
-            fmt_sci(r.median_seconds, 10),
-            fmt_sci(r.p95_seconds, 10),
-            fmt_sci(r.seconds_per_iteration, 10),
-            fmt_num(r.median_propagation_equivalents, 8, 1),
-            fmt_num(r.mean_propagation_equivalents, 8, 1),
-            fmt_num(r.time_over_sn.unwrap_or(f64::NAN), 8, 3),
-            fmt_num(r.time_over_hl.unwrap_or(f64::NAN), 8, 3),
+            row_stats(r),
         );
     }
     s
