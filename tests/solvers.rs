@@ -65,6 +65,7 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
                 || note.contains("network")
                 || note.contains("fell back")
                 || note.contains("continued with")
+                || note.contains("searched the transfer plane")
                 || note.contains("started from"),
             "{:?}",
             s.message
@@ -598,4 +599,78 @@ fn shooter_pieces_for_other_methods_verify_afresh() {
     assert_eq!(s.propagations, 2 + 4 * s.iterations);
     assert_eq!(repropagate(&case.leg, &s.v0).0, s.miss_km);
     assert_eq!(s.converged, s.miss_km < opts.tol_km);
+}
+
+/// A leg of the default bench 0.26 deg from 180 deg (N = 7), where the Keplerian plane is far
+/// from the true one (|v_kepler - v_true| = 0.64 km/s): Newton from the Keplerian solution
+/// does not converge, from the plane search's first start it does, and `fast` takes that
+/// route.
+#[test]
+fn plane_search_starts_newton_on_a_near_180_degree_leg() {
+    use j2lambert::bench::{DEFAULT_SEED, case_at};
+    use j2lambert::learn::ranges::SampleRanges;
+    use j2lambert::solve::plane_search::{ROOT_TOLERANCE, plane_starts};
+    let body = jupiter();
+    let c = case_at(
+        &body,
+        &SampleRanges::default_for("jupiter"),
+        7,
+        DEFAULT_SEED,
+        547,
+    );
+    let leg = &c.leg;
+    let sin = leg.r0.normalize().cross(&leg.rf.normalize()).norm();
+    assert!(sin < 1e-2, "not a near-180-degree leg: sin {sin}");
+    assert!((c.v0_kepler - c.v0_true).norm() > 0.3);
+    let opts = SolveOptions::default();
+    let cap = 12;
+
+    let mut from_kepler = shooting::Shooter::new(leg, &opts);
+    let stop = from_kepler.newton(c.v0_kepler, shooting::Jacobian::VelocityPartials, cap);
+    assert_ne!(stop, shooting::Stop::Converged);
+
+    let mut sh = shooting::Shooter::new(leg, &opts);
+    let starts = plane_starts(&mut sh);
+    assert!(!starts.is_empty());
+    assert!(starts.windows(2).all(|w| w[0].miss_km <= w[1].miss_km));
+    assert_eq!(
+        sh.iteration_propagation, opts.propagation,
+        "tolerance restored"
+    );
+    assert!(sh.propagations >= j2lambert::solve::plane_search::SCAN_PLANES - 1);
+    // Each start lies in the plane through r0 it names, and its arrival has (nearly) no
+    // out-of-plane miss.
+    for s in &starts {
+        let p = propagate(
+            &leg.body,
+            &State::new(leg.r0, s.v0),
+            leg.tof_s,
+            &opts.propagation,
+        )
+        .unwrap();
+        let n = p.state.r.cross(&p.state.v).normalize();
+        let oop = (p.state.r - leg.rf).dot(&n).abs();
+        assert!(
+            oop < (10.0 * ROOT_TOLERANCE * s.miss_km).max(10.0),
+            "{oop} km"
+        );
+    }
+    let stop = sh.newton(
+        starts[0].v0,
+        shooting::Jacobian::VelocityPartials,
+        sh.iterations + cap,
+    );
+    assert_eq!(stop, shooting::Stop::Converged);
+    let s = sh.finish(Method::Fast, c.v0_kepler, starts[0].v0, stop);
+    assert!(s.converged);
+    check_invariants(leg, &s, &opts);
+
+    let lib = ModelLibrary::builtin();
+    let model = lib.get("jupiter").map(|m| &m.guess);
+    let fast = solve_with_model(leg, Method::Fast, &opts, model).unwrap();
+    check_invariants(leg, &fast, &opts);
+    assert!(fast.converged);
+    let note = fast.message.unwrap_or_default();
+    assert!(note.contains("searched the transfer plane"), "{note}");
+    assert!(fast.iterations < 40, "{} iterations", fast.iterations);
 }

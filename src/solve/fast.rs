@@ -30,7 +30,13 @@
 //!    target is skipped; when rf lies on r0's ray (360 degrees) and the Keplerian solution is
 //!    a nearly radial line through the centre, the start is the orbit of period tof / (N + 1)
 //!    tangential at r0 in the normal's plane ([`full_turn_start`]).
-//! 5. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
+//! 5. Near 0/180 degrees (rf within [`NEAR_DEGENERATE_MARGIN`] times the Keplerian miss of
+//!    r0's line, and no normal given), when the virtual target fails or is skipped, the
+//!    transfer plane is searched ([`super::plane_search`]) and Newton started from the planes
+//!    where the miss has no out-of-plane part ([`plane_newton`]). On the default bench this
+//!    replaced the `hl` and J2-continuation hand-overs of all but 1–2 legs in 1000 per N (mean
+//!    time at N = 7: 0.38 -> 0.29 of `sn`'s).
+//! 6. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
 //!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
 //!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
 //!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
@@ -41,7 +47,8 @@
 //!    ([`super::continuation`]). Each hand-over is said in the message.
 
 use super::guess::{corrected_start, usable_model, with_note};
-use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop};
+use super::plane_search::plane_starts;
+use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop, loosened};
 use super::{Leg, Method, Solution, SolveError, SolveOptions};
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
@@ -73,6 +80,15 @@ pub const FULL_TURN_SIN: f64 = 1e-3;
 /// ... when the Keplerian solution's angular momentum is below this fraction of the periodic
 /// orbit's (a nearly radial arc).
 pub const RADIAL_H_RATIO: f64 = 0.2;
+
+/// After the virtual target fails, the transfer plane is searched ([`plane_newton`]) first when
+/// rf's distance from r0's line is below this many times the Keplerian miss (the legs of the
+/// default bench that crawled through every other fallback had 0.4–2.3).
+pub const NEAR_DEGENERATE_MARGIN: f64 = 3.0;
+/// Planes of [`plane_starts`] Newton is tried from.
+pub const PLANE_TRIES: usize = 3;
+/// Newton iterations from one searched plane.
+pub const PLANE_NEWTON_CAP: usize = 12;
 
 /// One virtual-target step from the Keplerian solution leaves about this fraction of its
 /// miss per revolution of the leg (measured medians on random Jupiter legs: 2.4e-4 at N = 0,
@@ -126,32 +142,19 @@ pub fn solve(
     };
     let (stop, fallback) = match vt {
         Ok(stop) => (stop, None),
-        Err(why) => {
-            let (from, expected) = sh
-                .best()
-                .map_or((kep.v0, first.miss_km), |b| (b.v0, b.miss_km));
-            let network = network_fallback(leg, model, kep.v0, &first);
-            // Degenerate geometry makes Newton converge slowly (a nearly singular Jacobian):
-            // let its runs take the whole cap there.
-            let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
-            let restarts = Restarts {
-                kepler_v0: kep.v0,
-                network,
-                run_cap: if degenerate { cap } else { NEWTON_RUN_CAP },
-                // Near-singular there, the exact Jacobian steps too far; forward differences
-                // (sn's) converge.
-                jacobian: if degenerate {
-                    Jacobian::ForwardDifference {
-                        dv_km_s: FD_STEP_KM_S,
-                    }
-                } else {
-                    Jacobian::VelocityPartials
-                },
-            };
-            let (stop, note) = broyden(&mut sh, from, expected, cap, restarts);
-            let note = with_note(Some(format!("{why}: continued with Broyden")), note);
-            (stop, note)
+        // With a normal the leg names its plane (an exactly 180/360-degree leg needs one):
+        // searching other planes would solve another leg.
+        Err(why)
+            if full_turn.is_none()
+                && leg.normal.is_none()
+                && near_degenerate(leg, first.miss_km) =>
+        {
+            match plane_newton(&mut sh, cap) {
+                Some(note) => (Stop::Converged, Some(format!("{why}: {note}"))),
+                None => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
+            }
         }
+        Err(why) => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
     };
     let mut sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
     sol.message = with_note(sol.message, fallback);
@@ -159,6 +162,69 @@ pub fn solve(
         return Ok(fall_back_to_hl(leg, opts, sol));
     }
     Ok(sol)
+}
+
+/// Newton (exact Jacobian, at the leg's tolerance) from each plane of [`plane_starts`] in
+/// turn, at most [`PLANE_TRIES`] of them, [`PLANE_NEWTON_CAP`] iterations each; `Some(note)`
+/// when one converged.
+fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<String> {
+    let starts = plane_starts(sh);
+    sh.iteration_propagation = sh.opts.propagation;
+    for (k, start) in starts.iter().take(PLANE_TRIES).enumerate() {
+        if sh.iterations >= cap {
+            break;
+        }
+        let run_cap = (sh.iterations + PLANE_NEWTON_CAP).min(cap);
+        if sh.newton(start.v0, Jacobian::VelocityPartials, run_cap) == Stop::Converged {
+            return Some(format!(
+                "searched the transfer plane ({} planes with no out-of-plane miss): Newton \
+                 converged from plane {} of them, {:.1} deg from the reference plane",
+                starts.len(),
+                k + 1,
+                start.psi_rad.to_degrees()
+            ));
+        }
+    }
+    None
+}
+
+/// The fallbacks after the virtual target: Broyden on v0 from the best iterate, then Newton
+/// from the best, the network's guess and the Keplerian solution ([`broyden`], [`fall_back`]).
+#[allow(clippy::too_many_arguments)]
+fn broyden_chain(
+    sh: &mut Shooter,
+    leg: &Leg,
+    model: Option<&GuessModel>,
+    kepler_v0: &Vector3<f64>,
+    first: &Iterate,
+    full_turn: Option<Vector3<f64>>,
+    cap: usize,
+    why: String,
+) -> (Stop, Option<String>) {
+    let (from, expected) = sh
+        .best()
+        .map_or((*kepler_v0, first.miss_km), |b| (b.v0, b.miss_km));
+    let network = network_fallback(leg, model, *kepler_v0, first);
+    // Degenerate geometry makes Newton converge slowly (a nearly singular Jacobian): let its
+    // runs take the whole cap there.
+    let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
+    let restarts = Restarts {
+        kepler_v0: *kepler_v0,
+        network,
+        run_cap: if degenerate { cap } else { NEWTON_RUN_CAP },
+        // Near-singular there, the exact Jacobian steps too far; forward differences (sn's)
+        // converge.
+        jacobian: if degenerate {
+            Jacobian::ForwardDifference {
+                dv_km_s: FD_STEP_KM_S,
+            }
+        } else {
+            Jacobian::VelocityPartials
+        },
+    };
+    let (stop, note) = broyden(sh, from, expected, cap, restarts);
+    let note = with_note(Some(format!("{why}: continued with Broyden")), note);
+    (stop, note)
 }
 
 /// The network's guess from the Keplerian iterate's miss (no extra propagation), as a
@@ -236,6 +302,11 @@ fn plane_swings(leg: &Leg, miss_km: f64) -> bool {
     sin_transfer(leg) * leg.rf.norm() < PLANE_SWING_MARGIN * miss_km
 }
 
+/// Whether rf is within [`NEAR_DEGENERATE_MARGIN`] times the miss of r0's line.
+fn near_degenerate(leg: &Leg, miss_km: f64) -> bool {
+    sin_transfer(leg) * leg.rf.norm() < NEAR_DEGENERATE_MARGIN * miss_km
+}
+
 /// The expected miss ratio of the first virtual-target step on `leg`.
 fn vt_ratio_prior(leg: &Leg) -> f64 {
     VT_RATIO_PER_REV * (leg.revs as f64 + 1.0)
@@ -281,17 +352,6 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
             )),
         ),
         ..h
-    }
-}
-
-/// The leg's propagation options with the relative (and, in proportion, absolute) tolerance
-/// raised to `rel_tol` when that is looser.
-fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
-    let rel = rel_tol.max(full.rel_tol);
-    PropagationOptions {
-        rel_tol: rel,
-        abs_tol: full.abs_tol * rel / full.rel_tol,
-        ..*full
     }
 }
 

@@ -16,8 +16,9 @@
 //! - [`dnn`](crate::solve::dnn): the paper's method, the network's guess
 //!   ([`guess`](crate::solve::guess)) then the Newton of `sn`.
 //! - [`fast`](crate::solve::fast): the default, a virtual-target iteration from the Keplerian
-//!   solution's own miss with inexact propagations and layered fallbacks, down to
-//!   [`continuation`](crate::solve::continuation) in J2.
+//!   solution's own miss with inexact propagations and layered fallbacks: a search of the
+//!   transfer plane near 180 degrees ([`plane_search`](crate::solve::plane_search)), Broyden,
+//!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2.
 //!
 //! Adding a method: a `Method` variant, a
 //! file with `pub fn solve(leg, opts) -> Result<Solution, SolveError>` that drives a
@@ -45,6 +46,7 @@ pub mod fast;
 pub mod guess;
 pub mod hl;
 pub mod leg;
+pub mod plane_search;
 pub mod shooting;
 pub mod sn;
 

@@ -46,6 +46,17 @@ pub const FD_STEP_KM_S: f64 = 1e-6;
 /// starting miss and |rf|.
 pub const DIVERGED_FACTOR: f64 = 100.0;
 
+/// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when
+/// that is looser: the settings of an inexact propagation.
+pub fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
+    let rel = rel_tol.max(full.rel_tol);
+    PropagationOptions {
+        rel_tol: rel,
+        abs_tol: full.abs_tol * rel / full.rel_tol,
+        ..*full
+    }
+}
+
 /// How the Newton loop gets `H = d r_f / d v_0`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Jacobian {
@@ -192,6 +203,28 @@ impl<'a> Shooter<'a> {
     pub fn lambert(&mut self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
         self.kepler_solves += 1;
         self.leg.lambert_to(target)
+    }
+
+    /// A Keplerian Lambert solution from r0 to `target` in the plane of `normal` (which must be
+    /// normal to r0 and, unless `target` is on r0's line, to `target`), with the leg's N,
+    /// branch and direction, counted.
+    pub fn lambert_in_plane(
+        &mut self,
+        target: &Vector3<f64>,
+        normal: &Vector3<f64>,
+    ) -> Result<LambertSolution, LambertError> {
+        self.kepler_solves += 1;
+        let leg = self.leg;
+        crate::kepler::solve_lambert_branch(
+            leg.body.mu_km3_s2,
+            &leg.r0,
+            target,
+            leg.tof_s,
+            leg.revs,
+            leg.branch,
+            leg.direction,
+            Some(normal),
+        )
     }
 
     /// Appends the current iterate's miss to the residual history.
