@@ -41,9 +41,10 @@ pub struct Args {
     /// Hidden-layer activation (tanh or relu).
     #[arg(long, default_value = "tanh")]
     pub activation: Activation,
-    /// Training epochs.
-    #[arg(long, default_value_t = 200)]
-    pub epochs: usize,
+    /// Training epochs (default: 200; with --sweep, 100 per run, so that the paper's 18-run
+    /// Table 4 sweep on Jupiter's default 200,000 samples takes about half an hour on 2 cores).
+    #[arg(long)]
+    pub epochs: Option<usize>,
     /// Minibatch size.
     #[arg(long, default_value_t = 1024)]
     pub batch: usize,
@@ -84,6 +85,11 @@ pub struct Args {
     #[command(flatten)]
     pub ranges: RangeArgs,
 }
+
+/// Epochs of one training run when --epochs is not given.
+pub const EPOCHS: usize = 200;
+/// Epochs of each run of a --sweep when --epochs is not given.
+pub const SWEEP_EPOCHS: usize = 100;
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let spec = if args.sweep.is_empty() {
@@ -154,7 +160,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             activation: args.activation,
         },
         options: TrainOptions {
-            epochs: args.epochs,
+            epochs: args.epochs.unwrap_or(if spec.is_some() {
+                SWEEP_EPOCHS
+            } else {
+                EPOCHS
+            }),
             batch_size: args.batch,
             learning_rate: args.lr,
             validation_fraction: args.validation,
