@@ -36,7 +36,11 @@ fn main() {
                 (c.v0_kepler - c.v0_true).norm(),
                 (s.guess_v0 - c.v0_true).norm(),
                 sn.converged,
-                s.message.unwrap_or_default().chars().take(90).collect::<String>()
+                s.message
+                    .unwrap_or_default()
+                    .chars()
+                    .take(90)
+                    .collect::<String>()
             );
         }
         println!("N={revs}: dnn failed {failed} of {per}");

@@ -160,11 +160,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             activation: args.activation,
         },
         options: TrainOptions {
-            epochs: args.epochs.unwrap_or(if spec.is_some() {
-                SWEEP_EPOCHS
-            } else {
-                EPOCHS
-            }),
+            epochs: args
+                .epochs
+                .unwrap_or(if spec.is_some() { SWEEP_EPOCHS } else { EPOCHS }),
             batch_size: args.batch,
             learning_rate: args.lr,
             validation_fraction: args.validation,

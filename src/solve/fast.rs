@@ -23,8 +23,8 @@
 //!    propagation. Each one's relative tolerance is chosen so that its expected error (about
 //!    [`ERROR_GAIN`] x rel_tol x |rf| x (N + 1) / 11) is a tenth of the miss expected there
 //!    (DOP853's cost falls as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the
-//!    expectation is re-measured tighter, and only the last iterate is propagated at the
-//!    leg's tolerance — that propagation is also the verification.
+//!    expectation ([`REMEASURE_BELOW`]) is re-measured tighter, and only the last iterate is
+//!    propagated at the leg's tolerance — that propagation is also the verification.
 //! 4. Degenerate geometry: when rf lies so close to r0's line that moving the aim point by the
 //!    miss swings the Keplerian plane ([`plane_swings`]: 180/360-degree legs), the virtual
 //!    target is skipped; when rf lies on r0's ray (360 degrees) and the Keplerian solution is
@@ -94,10 +94,19 @@ pub const PLANE_NEWTON_CAP: usize = 12;
 /// miss per revolution of the leg (measured medians on random Jupiter legs: 2.4e-4 at N = 0,
 /// 2.7e-3 at N = 5, 5.3e-3 at N = 10; `examples/start_quality.rs`).
 pub const VT_RATIO_PER_REV: f64 = 5e-4;
+/// A virtual-target iterate is propagated again, tighter, when its miss is below this fraction
+/// of the miss its tolerance was chosen for (whose error estimate is a tenth of it, and ~10x
+/// conservative: see [`ERROR_GAIN`]). At 0.3 a third of N = 0 legs paid for a re-measurement
+/// that changed nothing; 0.03 cut fast's median cost from 3.0 to 2.7 propagation-equivalents
+/// at N = 0 and from 3.8 to 3.4 at N = 10 with the same iterations (`j2lambert bench`).
+pub const REMEASURE_BELOW: f64 = 0.03;
 /// Loosest relative tolerance used for an iterate.
 pub const LOOSEST_REL_TOL: f64 = 1e-7;
-/// Position error of a propagation over its rel_tol and |rf| (measured: 1.3e-3 km at 1e-12 on
-/// a 10-revolution Jupiter orbit with a = 7.1e5 km, i.e. ~1.8e3; 1e3 is the typical value).
+/// Position error of a propagation over rel_tol x |rf| x (N + 1) / 11, taken high: the largest
+/// measured on 200 random Jupiter legs per N is 384 / 483 / 715 / 1830 / 2530 at N = 0 / 1 / 2
+/// / 5 / 10 (medians 12–400; `examples/propagation_error.rs`), but a gain of twice those
+/// (1e3 + 600 N) made the iteration take more steps than its looser propagations saved (mean
+/// iterations 2.0 -> 2.1 at N = 0, 2.6 -> 2.9 at N = 1, no gain in time on the default bench).
 pub const ERROR_GAIN: f64 = 1e4;
 
 /// Solves a validated leg; prefer [`super::solve_with_model`], which validates first.
@@ -405,7 +414,7 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
                 let mut it = sh
                     .evaluate(v)
                     .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
-                if it.miss_km < 0.3 * expected && !at_full {
+                if it.miss_km < REMEASURE_BELOW * expected && !at_full {
                     it = remeasure(sh, &it, scale)
                         .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
                 }
