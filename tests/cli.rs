@@ -640,3 +640,48 @@ fn samples_train_models_validate_round_trip_through_the_cli() {
     assert!(rows[0]["kepler"]["miss_km"]["median"].as_f64().unwrap() > 0.0);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn tui_forms_with_a_bad_file_fails_naming_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let untrained = dir.path().join("untrained.json");
+    std::fs::write(
+        &untrained,
+        r#"{"body": {"name": "jupiter"}, "count": 10, "training": null}"#,
+    )
+    .unwrap();
+    let garbage = dir.path().join("garbage.json");
+    std::fs::write(&garbage, "not json at all").unwrap();
+    let missing = dir.path().join("missing.json");
+    for (path, want) in [
+        (&untrained, "no training curves"),
+        (&garbage, "not JSON"),
+        (&missing, "cannot read"),
+    ] {
+        let out = j2l(&[
+            "tui",
+            "--forms",
+            path.to_str().unwrap(),
+            "--capture",
+            "80x24",
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{}: {err}", path.display());
+        assert!(
+            err.contains(&path.display().to_string()) && err.contains(want),
+            "want {want:?} and the file in: {err}"
+        );
+        assert!(!err.contains("panicked"), "{err}");
+        assert!(out.stdout.is_empty());
+    }
+    // Without --capture and without a terminal, the file is still checked first.
+    let out = j2l(&["tui", "--forms", untrained.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("no training curves"),
+        "{err}"
+    );
+    // A scenario and --forms do not mix.
+    let out = j2l(&["tui", "jovian-tour", "--forms", untrained.to_str().unwrap()]);
+    assert!(!out.status.success());
+}

@@ -13,9 +13,11 @@ use j2lambert::scenario::{LegResult, Scenario, VariantResult, shipped};
 use j2lambert::solve::{LegError, Method, Solution, SolveError};
 use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;
+use j2lambert::tui::fig3_view::{Curve, Fig3View};
 use j2lambert::tui::theme::{Palette, Theme};
 use j2lambert::tui::worker::{TrajectorySet, Worker, WorkerMsg};
 use j2lambert::tui::{EventSource, Runner, buffer_text, capture, run_loop};
+use j2lambert::tui::{fig3, fig3_run};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::style::Color;
@@ -740,4 +742,247 @@ fn a_solver_failure_is_shown_and_the_app_goes_on() {
     assert!(a.redraw_all);
     assert_eq!(a.results, before);
     insta::assert_snapshot!(screen(&mut a, 80, 24));
+}
+
+// ---- the Fig. 3 view (`tui --forms FILE`) ----------------------------------------------
+
+/// A small forms report as `j2lambert forms --train-epochs 6 --json` writes it: three forms,
+/// six epochs, validation MSEs from 0.8 down to 2e-5; S_dv1-Sph has a NaN (written as null)
+/// at epoch 3 and a zero at epoch 5, which a log plot cannot show.
+fn forms_json() -> serde_json::Value {
+    let curve = |start: f64, ratio: f64, holes: &[usize]| -> Vec<serde_json::Value> {
+        (1..=6)
+            .map(|e| {
+                let v = start * ratio.powi(e - 1);
+                let val = if holes.contains(&(e as usize)) {
+                    if e == 3 {
+                        serde_json::Value::Null
+                    } else {
+                        serde_json::json!(0.0)
+                    }
+                } else {
+                    serde_json::json!(v)
+                };
+                serde_json::json!({"epoch": e, "train_mse": v * 1.2, "validation_mse": val})
+            })
+            .collect()
+    };
+    serde_json::json!({
+        "body": {"name": "jupiter", "radius_km": 71492.0},
+        "count": 500,
+        "used": 500,
+        "training": {
+            "batch": 64,
+            "forms": [
+                {"form": "S_v-Car", "best_epoch": 6, "history": curve(0.8, 0.5, &[])},
+                {"form": "S_dv1-Sph", "best_epoch": 6, "history": curve(0.05, 0.3, &[3, 5])},
+                {"form": "S_dv2-Sph", "best_epoch": 6, "history": curve(0.01, 0.2, &[])},
+            ],
+        },
+    })
+}
+
+fn write_forms(dir: &tempfile::TempDir, name: &str, text: &str) -> std::path::PathBuf {
+    let path = dir.path().join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn fig3_file_gives_one_series_per_form_without_the_unplottable_points() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_forms(&dir, "forms.json", &forms_json().to_string());
+    let d = fig3::load(&path).unwrap();
+    assert_eq!(d.body.as_deref(), Some("jupiter"));
+    assert_eq!((d.count, d.used), (Some(500), Some(500)));
+    let names: Vec<&str> = d.forms.iter().map(|f| f.name.as_str()).collect();
+    assert_eq!(names, ["S_v-Car", "S_dv1-Sph", "S_dv2-Sph"]);
+    assert_eq!(d.epochs(), 6);
+    assert_eq!(d.forms[0].validation.len(), 6);
+    assert_eq!(d.forms[0].validation[0], (1.0, 0.8));
+    assert_eq!(d.forms[0].validation[5], (6.0, 0.8 * 0.5f64.powi(5)));
+    // Epochs 3 (null) and 5 (zero) are left out of the log plot; the training curve is whole.
+    let epochs: Vec<f64> = d.forms[1].validation.iter().map(|p| p.0).collect();
+    assert_eq!(epochs, [1.0, 2.0, 4.0, 6.0]);
+    assert_eq!(d.forms[1].train.len(), 6);
+    assert_eq!(d.forms[2].best_epoch, Some(6));
+}
+
+#[test]
+fn fig3_bad_files_are_errors_that_name_the_file_and_say_what_is_missing() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut no_training = forms_json();
+    no_training["training"] = serde_json::Value::Null;
+    let mut no_history = forms_json();
+    no_history["training"]["forms"][1]
+        .as_object_mut()
+        .unwrap()
+        .remove("history");
+    let mut text_mse = forms_json();
+    text_mse["training"]["forms"][0]["history"][2]["validation_mse"] = "small".into();
+    let cases = [
+        (
+            "untrained.json",
+            no_training.to_string(),
+            "no training curves",
+        ),
+        (
+            "nohistory.json",
+            no_history.to_string(),
+            "training.forms[1].history",
+        ),
+        (
+            "text.json",
+            text_mse.to_string(),
+            "validation_mse\" is not a number",
+        ),
+        ("garbage.json", "this is { not json".into(), "not JSON"),
+        ("list.json", "[1, 2]".into(), "expected a JSON object"),
+        (
+            "empty.json",
+            r#"{"training": {"forms": []}}"#.into(),
+            "empty",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let path = write_forms(&dir, name, &text);
+        let e = fig3::load(&path).unwrap_err().to_string();
+        assert!(e.contains(&path.display().to_string()), "{name}: {e}");
+        assert!(e.contains(want), "{name}: want {want:?} in {e}");
+    }
+    let missing = dir.path().join("missing.json");
+    let e = fig3::load(&missing).unwrap_err().to_string();
+    assert!(
+        e.contains(&missing.display().to_string()) && e.contains("cannot read"),
+        "{e}"
+    );
+}
+
+#[test]
+fn fig3_decade_ticks_are_evenly_spaced_and_cover_the_data() {
+    use j2lambert::tui::ui::fig3::decade_ticks;
+    // 2e-5 .. 0.8: decades -5 ..= 0, every decade labelled when there is room.
+    let (b, t) = decade_ticks(2e-5f64.log10(), 0.8f64.log10(), 10);
+    assert_eq!(b, [-5.0, 0.0]);
+    assert_eq!(t, [-5.0, -4.0, -3.0, -2.0, -1.0, 0.0]);
+    // Little room: every other decade, the top bound moved up to keep the spacing even.
+    let (b, t) = decade_ticks(-5.3, -0.2, 3);
+    assert_eq!(b, [-6.0, 0.0]);
+    assert_eq!(t, [-6.0, -3.0, 0.0]);
+    // One value: one decade around it.
+    let (b, t) = decade_ticks(-2.5, -2.5, 5);
+    assert_eq!((b, t), ([-3.0, -2.0], vec![-3.0, -2.0]));
+}
+
+#[test]
+fn fig3_event_loop_toggles_the_curves_resizes_and_quits() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_forms(&dir, "forms.json", &forms_json().to_string());
+    let mut view = Fig3View::new(fig3::load(&path).unwrap(), Theme::default());
+    let mut term = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    let text = |term: &Terminal<TestBackend>| buffer_text(term.backend().buffer());
+    fig3_run::run_loop(&mut term, &mut view, [Event::char('x')]).unwrap();
+    assert!(!view.should_quit);
+    assert!(text(&term).contains("Fig. 3: validation MSE per epoch"));
+    fig3_run::run_loop(
+        &mut term,
+        &mut view,
+        [Event::char('t'), Event::Resize(70, 20), Event::Tick],
+    )
+    .unwrap();
+    assert_eq!(view.curve, Curve::Train);
+    assert_eq!(term.backend().buffer().area.width, 70);
+    let t = text(&term);
+    assert!(t.contains("Fig. 3: training MSE per epoch"), "{t}");
+    assert!(t.contains("t validation curves"), "{t}");
+    assert_eq!(t.lines().count(), 20);
+    fig3_run::run_loop(
+        &mut term,
+        &mut view,
+        [Event::key(KeyCode::Esc), Event::char('t')],
+    )
+    .unwrap();
+    assert!(view.should_quit);
+    assert_eq!(view.curve, Curve::Train, "nothing is read after the quit");
+    let mut view = Fig3View::new(view.data, Theme::default());
+    view.update(&Event::char('q'));
+    assert!(view.should_quit);
+}
+
+#[test]
+fn fig3_capture_at_100x30() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_forms(&dir, "forms.json", &forms_json().to_string());
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+        .args([
+            "tui",
+            "--forms",
+            path.to_str().unwrap(),
+            "--capture",
+            "100x30",
+        ])
+        .env("J2LAMBERT_HOME", dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.lines().count(), 30);
+    assert!(text.lines().all(|l| l.chars().count() <= 100));
+    for want in [
+        "Fig. 3: validation MSE per epoch, 3 forms, jupiter, 500 samples",
+        "S_v-Car",
+        "S_dv1-Sph",
+        "S_dv2-Sph",
+        "1e0",
+        "1e-5",
+        "epoch",
+        "q/Esc",
+        "2 epochs not plotted",
+    ] {
+        assert!(text.contains(want), "{want} missing:\n{text}");
+    }
+    insta::assert_snapshot!(text);
+}
+
+#[test]
+fn fig3_narrow_and_tiny_screens_still_draw() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = write_forms(&dir, "forms.json", &forms_json().to_string());
+    let view = Fig3View::new(fig3::load(&path).unwrap(), Theme::default());
+    let narrow = fig3_run::capture(&view, 44, 14);
+    assert!(
+        narrow.contains("S_dv2-Sph") && narrow.contains("epoch"),
+        "{narrow}"
+    );
+    let tiny = fig3_run::capture(&view, 20, 5);
+    assert!(tiny.contains("too small"), "{tiny}");
+    let mut all_nan = forms_json();
+    for f in all_nan["training"]["forms"].as_array_mut().unwrap() {
+        for h in f["history"].as_array_mut().unwrap() {
+            h["validation_mse"] = serde_json::Value::Null;
+        }
+    }
+    let d = fig3::Fig3Data::from_json(&all_nan).unwrap();
+    let empty = fig3_run::capture(&Fig3View::new(d, Theme::default()), 80, 24);
+    assert!(
+        empty.contains("no finite positive validation MSE"),
+        "{empty}"
+    );
+    // Data built by hand, not read from a file, may hold what a log plot cannot show.
+    let mut odd = fig3::Fig3Data::from_json(&forms_json()).unwrap();
+    odd.forms[0].validation = vec![
+        (1.0, 0.0),
+        (2.0, -1.0),
+        (3.0, f64::NAN),
+        (4.0, f64::INFINITY),
+        (f64::NAN, 0.5),
+        (5.0, 2e-3),
+    ];
+    odd.forms.truncate(1);
+    let shown = fig3_run::capture(&Fig3View::new(odd, Theme::default()), 80, 24);
+    assert!(shown.contains("1e-3") && shown.contains("1e-2"), "{shown}");
 }

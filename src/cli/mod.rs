@@ -62,7 +62,8 @@ pub enum Command {
     Run(run::Args),
     /// Print the user scenario and model directories and the model search order.
     Paths(paths::Args),
-    /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it).
+    /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it); with
+    /// --forms FILE, the Fig. 3 training curves of a `forms` report.
     Tui(tui::Args),
 }
 

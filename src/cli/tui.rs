@@ -1,4 +1,5 @@
-//! `j2lambert tui [SCENARIO]` (and `j2lambert` alone): the terminal UI.
+//! `j2lambert tui [SCENARIO]` (and `j2lambert` alone): the terminal UI; `j2lambert tui
+//! --forms FILE`: the Fig. 3 training curves of a `j2lambert forms` report.
 
 use super::scenario_arg::{ScenarioOrigin, load_scenario};
 use crate::scenario::{Scenario, shipped};
@@ -12,9 +13,13 @@ pub struct Args {
     /// by name (default: jovian-tour).
     pub scenario: Option<String>,
     /// Print one frame of the main screen (WIDTHxHEIGHT, e.g. 100x30) after solving the first
-    /// leg, instead of starting the interactive UI.
+    /// leg (with --forms: of the Fig. 3 chart), instead of starting the interactive UI.
     #[arg(long, value_name = "WxH", value_parser = parse_size)]
     pub capture: Option<(u16, u16)>,
+    /// Instead of a scenario, chart the validation MSE per epoch of every sample form (the
+    /// paper's Fig. 3) from the JSON report of `j2lambert forms --train-epochs E --json FILE`.
+    #[arg(long, value_name = "FILE", conflicts_with = "scenario")]
+    pub forms: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub models: super::models::ModelArgs,
 }
@@ -24,6 +29,7 @@ impl Default for Args {
         Args {
             scenario: None,
             capture: None,
+            forms: None,
             models: super::models::ModelArgs { models: None },
         }
     }
@@ -44,6 +50,9 @@ fn parse_size(s: &str) -> Result<(u16, u16), String> {
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {
+    if let Some(path) = &args.forms {
+        return run_fig3(path, args.capture);
+    }
     let name = args.scenario.as_deref().unwrap_or(shipped::SHIPPED[0].0);
     let library = Arc::new(args.models.library());
     let source = |o: ScenarioOrigin| match o {
@@ -76,4 +85,19 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     };
     crate::tui::run(library, loaded, source(origin), error)
+}
+
+/// `j2lambert tui --forms FILE [--capture WxH]`: the file is read first, so a bad one is an
+/// error naming it whether or not there is a terminal.
+fn run_fig3(path: &std::path::Path, capture: Option<(u16, u16)>) -> anyhow::Result<()> {
+    let data = crate::tui::fig3::load(path)?;
+    if let Some((w, h)) = capture {
+        let view = crate::tui::fig3_view::Fig3View::new(data, crate::tui::theme::Theme::from_env());
+        print!("{}", crate::tui::fig3_run::capture(&view, w, h));
+        return Ok(());
+    }
+    if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
+        anyhow::bail!("the TUI needs a terminal (stdout is not one); --capture WxH prints a frame");
+    }
+    crate::tui::fig3_run::run(data)
 }

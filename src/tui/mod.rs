@@ -10,11 +10,19 @@
 //! - this file: the run loop, generic over the backend and the event source so tests drive
 //!   it headless, and [`capture`] for a text screenshot.
 //!
+//! `j2lambert tui --forms FILE` opens a separate, read-only view instead: the Fig. 3 training
+//! curves of a `j2lambert forms` report. [`fig3`]: its data, read from the JSON;
+//! [`fig3_view`]: its state and update; [`ui::fig3`]: its rendering; [`fig3_run`]: its run
+//! loop and capture.
+//!
 //! Nothing here is physics: solving, trajectory sampling and the benchmark are library calls
 //! made by the worker.
 
 pub mod app;
 pub mod event;
+pub mod fig3;
+pub mod fig3_run;
+pub mod fig3_view;
 pub mod form;
 pub mod input;
 pub mod terminal;

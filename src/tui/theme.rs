@@ -208,6 +208,23 @@ impl Theme {
     pub fn endpoint_color(&self) -> Color {
         self.color((255, 255, 255), Color::White)
     }
+
+    /// The colour of series `k` in a chart of many series (the Fig. 3 view): the SVG chart's
+    /// Tableau 10 hues in truecolor, their nearest ANSI colours otherwise; repeats after 8.
+    pub fn series_color(&self, k: usize) -> Color {
+        const SERIES: [((u8, u8, u8), Color); 8] = [
+            ((78, 121, 167), Color::LightBlue),
+            ((242, 142, 43), Color::Yellow),
+            ((225, 87, 89), Color::LightRed),
+            ((118, 183, 178), Color::Cyan),
+            ((89, 161, 79), Color::Green),
+            ((237, 201, 72), Color::LightYellow),
+            ((176, 122, 161), Color::Magenta),
+            ((255, 157, 167), Color::LightMagenta),
+        ];
+        let (rgb, ansi) = SERIES[k % SERIES.len()];
+        self.color(rgb, ansi)
+    }
 }
 
 #[cfg(test)]

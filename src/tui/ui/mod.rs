@@ -6,9 +6,12 @@
 //!   Results / Plots on the right;
 //! - below: the focused pane fills the screen; the header's tabs say which it is;
 //! - below [`MIN_WIDTH`] x [`MIN_HEIGHT`]: only a message saying so.
+//!
+//! [`fig3`] draws the separate Fig. 3 view (`j2lambert tui --forms FILE`).
 
 pub mod bodies;
 pub mod edit;
+pub mod fig3;
 pub mod help;
 pub mod legs;
 pub mod plots;
@@ -225,7 +228,11 @@ fn draw_status(f: &mut Frame, app: &App, area: Rect) {
 
 /// A line of key hints.
 pub fn hints(app: &App, keys: &[(&str, &str)]) -> Line<'static> {
-    let t = &app.theme;
+    hints_in(&app.theme, keys)
+}
+
+/// A line of key hints in theme `t` (for views without an [`App`]).
+pub fn hints_in(t: &super::theme::Theme, keys: &[(&str, &str)]) -> Line<'static> {
     let mut spans = vec![Span::raw(" ")];
     for (k, what) in keys {
         spans.push(Span::styled(k.to_string(), t.key()));

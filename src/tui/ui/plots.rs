@@ -51,7 +51,8 @@ fn variant(app: &App) -> usize {
     app.variant_sel.min(app.variant_count().saturating_sub(1))
 }
 
-fn pow10_label(e: f64) -> String {
+/// `1e-3` for the decade exponent -3 (log-scale axis ticks).
+pub(crate) fn pow10_label(e: f64) -> String {
     format!("1e{}", e as i32)
 }
 
