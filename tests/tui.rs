@@ -860,7 +860,7 @@ fn fig3_bad_files_are_errors_that_name_the_file_and_say_what_is_missing() {
 
 #[test]
 fn fig3_decade_ticks_are_evenly_spaced_and_cover_the_data() {
-    use j2lambert::tui::ui::fig3::decade_ticks;
+    use j2lambert::tui::ui::plots::decade_ticks;
     // 2e-5 .. 0.8: decades -5 ..= 0, every decade labelled when there is room.
     let (b, t) = decade_ticks(2e-5f64.log10(), 0.8f64.log10(), 10);
     assert_eq!(b, [-5.0, 0.0]);

@@ -131,19 +131,6 @@ fn legend_lines(view: &Fig3View) -> Vec<Line<'static>> {
     lines
 }
 
-/// Decade bounds of the y axis (log10 of the MSE) and the exponents to label, evenly spaced
-/// (the chart spreads its labels evenly) and at most `max_labels` of them.
-pub fn decade_ticks(lo: f64, hi: f64, max_labels: usize) -> ([f64; 2], Vec<f64>) {
-    let y_lo = lo.floor();
-    let y_hi = hi.ceil().max(y_lo + 1.0);
-    let steps = (y_hi - y_lo) as usize;
-    let every = steps.div_ceil(max_labels.max(2) - 1).max(1);
-    let n = steps.div_ceil(every);
-    let y_hi = y_lo + (n * every) as f64;
-    let ticks = (0..=n).map(|i| y_lo + (i * every) as f64).collect();
-    ([y_lo, y_hi], ticks)
-}
-
 fn chart(f: &mut Frame, view: &Fig3View, area: Rect) {
     let t = &view.theme;
     let series: Vec<(usize, Vec<(f64, f64)>)> = (0..view.data.forms.len())
@@ -186,7 +173,7 @@ fn chart(f: &mut Frame, view: &Fig3View, area: Rect) {
     // Rows for labels: the graph is the area less the x labels and title; one label per
     // two rows at most.
     let max_labels = (area.height.saturating_sub(3) as usize / 2).max(2);
-    let (y_bounds, ticks) = decade_ticks(y_lo, y_hi, max_labels);
+    let (y_bounds, ticks) = super::plots::decade_ticks(y_lo, y_hi, max_labels);
     let datasets: Vec<Dataset> = series
         .iter()
         .map(|(k, pts)| {

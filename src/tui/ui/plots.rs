@@ -51,6 +51,19 @@ fn variant(app: &App) -> usize {
     app.variant_sel.min(app.variant_count().saturating_sub(1))
 }
 
+/// Decade bounds of a log10 axis and the exponents to label, evenly spaced
+/// (the chart spreads its labels evenly) and at most `max_labels` of them.
+pub fn decade_ticks(lo: f64, hi: f64, max_labels: usize) -> ([f64; 2], Vec<f64>) {
+    let y_lo = lo.floor();
+    let y_hi = hi.ceil().max(y_lo + 1.0);
+    let steps = (y_hi - y_lo) as usize;
+    let every = steps.div_ceil(max_labels.max(2) - 1).max(1);
+    let n = steps.div_ceil(every);
+    let y_hi = y_lo + (n * every) as f64;
+    let ticks = (0..=n).map(|i| y_lo + (i * every) as f64).collect();
+    ([y_lo, y_hi], ticks)
+}
+
 /// `1e-3` for the decade exponent -3 (log-scale axis ticks).
 pub(crate) fn pow10_label(e: f64) -> String {
     format!("1e{}", e as i32)
@@ -92,8 +105,8 @@ fn residual(f: &mut Frame, app: &App, area: Rect) {
     let (mut y_min, mut y_max) = ys.fold((tol.log10(), tol.log10()), |(lo, hi), y| {
         (lo.min(y), hi.max(y))
     });
-    y_min = y_min.floor();
-    y_max = y_max.ceil().max(y_min + 1.0);
+    let ([y_lo, y_hi], ticks) = decade_ticks(y_min, y_max, 5);
+    (y_min, y_max) = (y_lo, y_hi);
     let tol_line = [(0.0, tol.log10()), (x_max, tol.log10())];
     let mut datasets: Vec<Dataset> = series
         .iter()
@@ -112,14 +125,7 @@ fn residual(f: &mut Frame, app: &App, area: Rect) {
             .style(t.dim())
             .data(&tol_line),
     );
-    let y_labels: Vec<Span> = {
-        let steps = (y_max - y_min) as i32;
-        let every = (steps / 4).max(1);
-        (0..=steps)
-            .filter(|k| k % every == 0 || *k == steps)
-            .map(|k| Span::raw(pow10_label(y_min + k as f64)))
-            .collect()
-    };
+    let y_labels: Vec<Span> = ticks.iter().map(|&e| Span::raw(pow10_label(e))).collect();
     let x_labels = vec![
         Span::raw("0"),
         Span::raw(format!("{}", (x_max / 2.0).round())),
