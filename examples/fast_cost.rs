@@ -4,7 +4,7 @@
 //! `DETAIL=1`, every leg over 5 ms is listed with its geometry, what `hl` and `sn` do on it,
 //! its residual history and fast's message.
 //!
-//! `cargo run --release --example fast_cost -- [per-N] [N,N,..]`
+//! `cargo run --release --example fast_cost -- [per-N] [N,N,..] [body]` (default: jupiter).
 
 use j2lambert::Body;
 use j2lambert::bench::{DEFAULT_SEED, case_at};
@@ -46,9 +46,10 @@ fn main() {
     let revs: Vec<u32> = std::env::args().nth(2).map_or((0..=10).collect(), |s| {
         s.split(',').map(|x| x.parse().unwrap()).collect()
     });
-    let body = Body::builtin("jupiter").unwrap();
+    let name = std::env::args().nth(3).unwrap_or_else(|| "jupiter".into());
+    let body = Body::builtin(&name).unwrap();
     let lib = ModelLibrary::builtin();
-    let model = &lib.get("jupiter").unwrap().guess;
+    let model = &lib.get(&name).unwrap().guess;
     let ranges = SampleRanges::default_for(&body.name);
     let opts = SolveOptions::default();
     for &n in &revs {
