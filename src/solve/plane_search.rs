@@ -16,8 +16,10 @@
 //! corrects well; the out-of-plane part is what it cannot. So the search scans [`SCAN_PLANES`]
 //! planes at a loose tolerance, refines each sign change of o by the secant method, and
 //! returns the planes where o vanishes, smallest miss first: from there Newton (exact
-//! Jacobian) converges in 3–7 iterations where it diverged from the Keplerian solution
-//! (`examples/fast_cost.rs`).
+//! Jacobian) converges in a few iterations where it diverged from the Keplerian solution
+//! (`tests/solvers.rs`, `plane_search_starts_newton_on_a_near_180_degree_leg`; on the default
+//! bench the legs `fast` solves this way take 21–29 iterations in all, the scan included:
+//! `cargo run --release --example fast_cost`).
 //!
 //! A sign change across a plane where the projected transfer becomes exactly 0 or 180 degrees
 //! (the sense of the Keplerian transfer flips there) is a jump, not a root: the secant does
