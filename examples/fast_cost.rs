@@ -1,8 +1,8 @@
 //! Where `fast`'s time goes on the default bench: per N, the legs grouped by how the solve
 //! ended (the virtual target alone, or which hand-over), with each group's share of the legs
 //! and of fast's total time, and the mean iterations and propagations of the group. With
-//! `DETAIL=1`, every leg over 5 ms is listed with its geometry, what `hl` and `sn` do on it,
-//! its residual history and fast's message.
+//! `DETAIL=1`, every leg that `fast` fails or takes more than 2 ms on is listed with its
+//! geometry, what `hl` and `sn` do on it, its residual history and fast's message.
 //!
 //! `cargo run --release --example fast_cost -- [per-N] [N,N,..] [body]` (default: jupiter).
 
@@ -59,13 +59,14 @@ fn main() {
             let c = case_at(&body, &ranges, n, DEFAULT_SEED, k);
             let s = solve_with_model(&c.leg, Method::Fast, &opts, Some(model)).unwrap();
             let cat = category(&s.message);
-            if std::env::var("DETAIL").is_ok() && s.seconds > 5e-3 {
+            if std::env::var("DETAIL").is_ok() && (!s.converged || s.seconds > 2e-3) {
                 let hl = solve_with_model(&c.leg, Method::Hl, &opts, None).unwrap();
                 let sn = solve_with_model(&c.leg, Method::Sn, &opts, None).unwrap();
                 let first = s.residual_history.first().copied().unwrap_or(f64::NAN);
                 let sin = c.leg.r0.normalize().cross(&c.leg.rf.normalize()).norm();
                 println!(
-                    "  k={k} {cat}: {:.1} ms it={} first miss {:.3e} km |rf| {:.3e} sin {:.2e} | hl conv={} it={} {:.1} ms | sn conv={} it={} {:.1} ms\n    hist {:?}",
+                    "  k={k} {cat}: conv={} {:.1} ms it={} first miss {:.3e} km |rf| {:.3e} sin {:.2e} | hl conv={} it={} {:.1} ms | sn conv={} it={} {:.1} ms\n    hist {:?}",
+                    s.converged,
                     s.seconds * 1e3,
                     s.iterations,
                     first,

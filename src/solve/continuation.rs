@@ -6,9 +6,10 @@
 //!
 //! It is slow (tens of Newton iterations) but follows the solution family continuously, so it
 //! converges on legs whose J2 solution lies km/s away from the Keplerian one, where `sn`,
-//! `hl` and the virtual-target iteration fail (measured: 2 of 5500 random Jupiter legs,
-//! `examples/fast_failures.rs`). It may end on a J2 solution other than the one a start
-//! near it would reach; every solution is verified like any other.
+//! `hl` and the virtual-target iteration fail (measured: 2 of 5500 random Jupiter legs;
+//! `DETAIL=1 cargo run --release --example fast_cost` lists such legs). It may end on a J2
+//! solution other than the one a start near it would reach; every solution is verified like
+//! any other.
 
 use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter, Stop};
 use super::{Leg, Method, Solution, SolveOptions};
