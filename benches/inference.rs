@@ -90,6 +90,7 @@ fn guess(c: &mut Criterion) {
     };
     let ctx = GuessContext {
         r0: j2lambert::Vector3::new(6.0e5, -2.5e5, 4.0e4),
+        rf: j2lambert::Vector3::new(-4.0e5, 5.5e5, -3.0e4),
         v_d: j2lambert::Vector3::new(4.0, 11.0, 1.5),
         drf: j2lambert::Vector3::new(800.0, -1500.0, 120.0),
         tof_s: 2.0e6,

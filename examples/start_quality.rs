@@ -49,6 +49,7 @@ fn main() {
             // The two-body linear correction (d r_f / d v0)^-1 drf, the network's own input.
             let ctx = j2lambert::learn::features::GuessContext {
                 r0: leg.r0,
+                rf: leg.rf,
                 v_d: c.v0_kepler,
                 drf: -dev,
                 tof_s: leg.tof_s,

@@ -638,6 +638,11 @@ fn samples_train_models_validate_round_trip_through_the_cli() {
     let rows = j["rows"].as_array().unwrap();
     assert!(rows[0]["revs"].is_null() && rows[0]["count"].as_u64().unwrap() > 0);
     assert!(rows[0]["kepler"]["miss_km"]["median"].as_f64().unwrap() > 0.0);
+    // The second row: the family-matched samples only, a subset of the first.
+    assert_eq!(rows[1]["family_matched_only"], true);
+    assert!(rows[1]["revs"].is_null());
+    assert!(rows[1]["count"].as_u64().unwrap() <= rows[0]["count"].as_u64().unwrap());
+    assert!(rows[2..].iter().all(|r| r["family_matched_only"] == false));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

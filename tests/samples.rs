@@ -9,7 +9,7 @@ use j2lambert::learn::library::ModelLibrary;
 use j2lambert::learn::network::{Activation, MlpConfig, TrainOptions};
 use j2lambert::learn::ranges::SampleRanges;
 use j2lambert::learn::sample_file::{SampleHeader, SampleWriter, read_samples};
-use j2lambert::learn::samples::{Sample, generate_range};
+use j2lambert::learn::samples::{Sample, drawn_family, family_matched, generate_range};
 use std::path::PathBuf;
 
 fn jupiter() -> Body {
@@ -119,7 +119,7 @@ fn every_form_encodes_every_sample_and_a_tiny_model_round_trips_through_the_libr
     let body = jupiter();
     let s = samples(300, 9);
     for form in SampleForm::ALL {
-        let d = build_dataset(form, &body, &s, 10.0);
+        let d = build_dataset(form, &body, &s, 10.0, false);
         assert_eq!(d.inputs, form.inputs());
         assert_eq!(d.rows + d.dropped_nonfinite + d.dropped_outliers, s.len());
         assert!(d.rows >= 290, "{form}: {} rows", d.rows);
@@ -144,6 +144,7 @@ fn every_form_encodes_every_sample_and_a_tiny_model_round_trips_through_the_libr
             ..TrainOptions::default()
         },
         max_dv_km_s: 0.5,
+        matched_only: false,
         sample_seed: 9,
         sample_seconds: None,
     };
@@ -172,4 +173,55 @@ fn every_form_encodes_every_sample_and_a_tiny_model_round_trips_through_the_libr
     let far = s[0].r0 * 10.0;
     assert!(!e.guess.in_training_range(&far, &s[0].v0, s[0].tof_s));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn without_j2_every_sample_is_of_its_drawn_orbits_family() {
+    let body = jupiter().without_j2();
+    let ranges = SampleRanges::default_for("jupiter");
+    let s = generate_range(&body, &ranges, 11, 0, 60, &PropagationOptions::default()).unwrap();
+    for s in &s {
+        assert_eq!(drawn_family(&body, s), Some((s.revs, s.branch)));
+        assert!(family_matched(&body, s));
+        assert!(s.dv0().norm() < 1e-6, "{}", s.dv0().norm());
+    }
+}
+
+/// Draw 434 of seed 101: a 2-revolution orbit whose tof lies 0.04 % below the Keplerian
+/// minimum for 2 revolutions to its J2 arrival point, so v_d comes from the 1-revolution family
+/// and continues under J2 to a different solution of the same leg than the drawn orbit.
+#[test]
+fn a_family_mismatched_sample_labels_v_d_with_another_j2_solution() {
+    use j2lambert::solve::{Leg, Method, SolveOptions, solve};
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    let opts = PropagationOptions::default();
+    let s = generate_range(&body, &ranges, 101, 434, 1, &opts)
+        .unwrap()
+        .remove(0);
+    assert_eq!(drawn_family(&body, &s), Some((2, Branch::Right)));
+    assert_eq!((s.revs, s.branch), (1, Branch::Left));
+    assert!(!family_matched(&body, &s));
+    let keplerian = j2lambert::kepler::solve_lambert(
+        body.mu_km3_s2,
+        &s.r0,
+        &s.rf,
+        s.tof_s,
+        2,
+        j2lambert::kepler::Direction::Prograde,
+        None,
+    )
+    .unwrap();
+    assert!(keplerian.get(2, Branch::Right).is_none() && keplerian.infeasible[0].revs == 2);
+    assert!(keplerian.infeasible[0].min_tof_s > s.tof_s);
+    assert!(s.dv0().norm() > 4.0, "{}", s.dv0().norm());
+    let leg = Leg::new(body.clone(), s.r0, s.rf, s.tof_s, s.revs, s.branch);
+    let sol = solve(&leg, Method::Fast, &SolveOptions::default()).unwrap();
+    assert!(sol.converged, "{:?}", sol.message);
+    assert!(
+        (sol.v0 - s.v_d).norm() < 0.05,
+        "{}",
+        (sol.v0 - s.v_d).norm()
+    );
+    assert!((sol.v0 - s.v0).norm() > 4.0, "{}", (sol.v0 - s.v0).norm());
 }

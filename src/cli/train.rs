@@ -60,6 +60,11 @@ pub struct Args {
     /// Samples with a Keplerian velocity error above this are not trained on (km/s).
     #[arg(long, default_value_t = DEFAULT_MAX_DV_KM_S)]
     pub max_dv: f64,
+    /// Train only on samples whose v_d is of the drawn orbit's own Keplerian family (the
+    /// others, where J2 leaves that family without a Keplerian solution, label v_d with
+    /// another J2 solution of the leg than its own).
+    #[arg(long)]
+    pub matched_only: bool,
     /// Seed of the training run (weights, split, batches); samples use --sample-seed.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
@@ -172,6 +177,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             patience: args.patience,
         },
         max_dv_km_s: args.max_dv,
+        matched_only: args.matched_only,
         sample_seed,
         sample_seconds,
     };

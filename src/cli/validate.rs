@@ -103,7 +103,11 @@ pub fn table(rows: &[ValidationRow], markdown: bool) -> String {
     let mut lines = Vec::new();
     let cells = |r: &ValidationRow| {
         vec![
-            r.revs.map_or("all".to_string(), |n| n.to_string()),
+            match (r.revs, r.family_matched_only) {
+                (_, true) => "matched".to_string(),
+                (None, false) => "all".to_string(),
+                (Some(n), false) => n.to_string(),
+            },
             r.count.to_string(),
             format!("{:.2}", 1e3 * r.kepler.dv_norm.median),
             format!("{:.2}", 1e3 * r.kepler.dv_norm.mean),
@@ -141,7 +145,11 @@ pub fn table(rows: &[ValidationRow], markdown: bool) -> String {
                     .join(" "),
             );
         }
-        lines.push("velocity errors in m/s, misses in km".to_string());
+        lines.push(
+            "velocity errors in m/s, misses in km; 'matched': only the samples whose v_d is of \
+             the drawn orbit's own Keplerian family"
+                .to_string(),
+        );
     }
     lines.join("\n") + "\n"
 }

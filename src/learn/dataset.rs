@@ -8,7 +8,7 @@ use super::model_file::Model;
 use super::network::{MlpConfig, TrainOptions, TrainResult, train};
 use super::normalize::Standardizer;
 use super::ranges::SampleRanges;
-use super::samples::Sample;
+use super::samples::{Sample, family_matched};
 use crate::body::Body;
 
 /// Samples whose Keplerian guess is further than this from the truth are left out of
@@ -28,24 +28,29 @@ pub struct Dataset {
     pub dropped_nonfinite: usize,
     /// Samples dropped because |dv0| exceeded the cut.
     pub dropped_outliers: usize,
+    /// Samples dropped because v_d is not of the drawn orbit's family ([`family_matched`]).
+    pub dropped_mismatched: usize,
 }
 
 /// The form's context of one sample: what the network sees at solve time.
 pub fn context(s: &Sample) -> GuessContext {
     GuessContext {
         r0: s.r0,
+        rf: s.rf,
         v_d: s.v_d,
         drf: s.drf(),
         tof_s: s.tof_s,
     }
 }
 
-/// Encodes `samples` in `form`, dropping rows with non-finite features or |dv0| > max_dv.
+/// Encodes `samples` in `form`, dropping rows with non-finite features or |dv0| > max_dv, and,
+/// with `matched_only`, those whose v_d is not of the drawn orbit's own Keplerian family.
 pub fn build_dataset(
     form: SampleForm,
     body: &Body,
     samples: &[Sample],
     max_dv_km_s: f64,
+    matched_only: bool,
 ) -> Dataset {
     let ni = form.inputs();
     let mut d = Dataset {
@@ -55,11 +60,16 @@ pub fn build_dataset(
         rows: 0,
         dropped_nonfinite: 0,
         dropped_outliers: 0,
+        dropped_mismatched: 0,
     };
     let mut row = vec![0.0; ni];
     for s in samples {
         if s.dv0().norm() > max_dv_km_s {
             d.dropped_outliers += 1;
+            continue;
+        }
+        if matched_only && !family_matched(body, s) {
+            d.dropped_mismatched += 1;
             continue;
         }
         let ctx = context(s);
@@ -85,6 +95,8 @@ pub struct Recipe {
     pub config: MlpConfig,
     pub options: TrainOptions,
     pub max_dv_km_s: f64,
+    /// Train only on samples whose v_d is of the drawn orbit's family.
+    pub matched_only: bool,
     pub sample_seed: u64,
     /// Wall time of sample generation, when this run generated them.
     pub sample_seconds: Option<f64>,
@@ -95,14 +107,22 @@ pub fn train_guess_model(
     recipe: &Recipe,
     samples: &[Sample],
 ) -> Result<(GuessModel, TrainResult), LearnError> {
-    let data = build_dataset(recipe.form, &recipe.body, samples, recipe.max_dv_km_s);
+    let data = build_dataset(
+        recipe.form,
+        &recipe.body,
+        samples,
+        recipe.max_dv_km_s,
+        recipe.matched_only,
+    );
     if data.rows == 0 {
         return Err(LearnError::EmptyData(format!(
-            "no usable samples out of {} (dropped {} non-finite, {} with |dv0| > {} km/s)",
+            "no usable samples out of {} (dropped {} non-finite, {} with |dv0| > {} km/s, {} \
+             whose v_d is of another family than the drawn orbit)",
             samples.len(),
             data.dropped_nonfinite,
             data.dropped_outliers,
-            recipe.max_dv_km_s
+            recipe.max_dv_km_s,
+            data.dropped_mismatched
         )));
     }
     let in_norm = Standardizer::fit(&data.x, data.inputs)?;
@@ -126,7 +146,9 @@ pub fn train_guess_model(
             "used": data.rows,
             "dropped_nonfinite": data.dropped_nonfinite,
             "dropped_outliers": data.dropped_outliers,
+            "dropped_mismatched": data.dropped_mismatched,
             "max_dv_km_s": recipe.max_dv_km_s,
+            "matched_only": recipe.matched_only,
             "seed": recipe.sample_seed,
             "generation_seconds": recipe.sample_seconds,
         }),

@@ -31,6 +31,17 @@
 //! with the Keplerian Jacobian, in (R, T, N), asinh-compressed like dv0), and the output becomes
 //! the residual dv0 - dv_lin. The network then learns only what J2 and the nonlinearity add to
 //! a cheap analytic step, instead of the inverse sensitivity matrix itself.
+//!
+//! `dv2-line` (ours) is for the legs [`near_line`] picks: rf within a few Keplerian misses of
+//! r0's line (transfer angles near 0 or 180 deg, mod 360). There span(r0, rf), hence the
+//! Keplerian plane and both local frames above, is set by rf's small offset from the line, which
+//! J2 moves by about as much, so the true plane may be tens of degrees away (dv0 of 0.5–7 km/s).
+//! The form therefore uses a frame fixed by r0 and the spin axis alone: L1 = r0/|r0|,
+//! L3 = the unit part of z normal to L1 (x when r0 is polar), L2 = L3 x L1. Inputs: |r0|/R_body,
+//! |rf|/R_body, L1_z, rf's L1 component over |rf| (about +-1), rf's offset from the line in L2
+//! and L3 (asinh of offset / 100 km), |v_d| / sqrt(mu/R_body), v_d's L1, L2, L3 components over
+//! |v_d|, tof/T (T of [r0, v_d]) and drf in (L1, L2, L3) (asinh of drf_i / 10 km); 14 values.
+//! Outputs: dv0 in (L1, L2, L3), asinh of dv0_i / 10 m/s.
 
 use crate::Vector3;
 use crate::body::Body;
@@ -50,16 +61,25 @@ pub enum SampleForm {
     /// Local-frame form plus the two-body linearised correction (14 inputs, 3 outputs).
     #[serde(rename = "dv2-lin")]
     Dv2Lin,
+    /// Frame of r0's line and the spin axis, for near-degenerate legs (14 inputs, 3 outputs).
+    #[serde(rename = "dv2-line")]
+    Dv2Line,
 }
 
 impl SampleForm {
-    pub const ALL: [SampleForm; 3] = [SampleForm::Dv2Sph, SampleForm::Dv2Rtn, SampleForm::Dv2Lin];
+    pub const ALL: [SampleForm; 4] = [
+        SampleForm::Dv2Sph,
+        SampleForm::Dv2Rtn,
+        SampleForm::Dv2Lin,
+        SampleForm::Dv2Line,
+    ];
 
     pub fn name(self) -> &'static str {
         match self {
             SampleForm::Dv2Sph => "dv2-sph",
             SampleForm::Dv2Rtn => "dv2-rtn",
             SampleForm::Dv2Lin => "dv2-lin",
+            SampleForm::Dv2Line => "dv2-line",
         }
     }
 
@@ -67,7 +87,7 @@ impl SampleForm {
         match self {
             SampleForm::Dv2Sph => 10,
             SampleForm::Dv2Rtn => 11,
-            SampleForm::Dv2Lin => 14,
+            SampleForm::Dv2Lin | SampleForm::Dv2Line => 14,
         }
     }
 
@@ -88,7 +108,9 @@ impl std::str::FromStr for SampleForm {
         SampleForm::ALL
             .into_iter()
             .find(|f| f.name().eq_ignore_ascii_case(s.trim()))
-            .ok_or_else(|| format!("unknown sample form '{s}'; known: dv2-sph, dv2-rtn, dv2-lin"))
+            .ok_or_else(|| {
+                format!("unknown sample form '{s}'; known: dv2-sph, dv2-rtn, dv2-lin, dv2-line")
+            })
     }
 }
 
@@ -96,10 +118,44 @@ impl std::str::FromStr for SampleForm {
 #[derive(Clone, Copy, Debug)]
 pub struct GuessContext {
     pub r0: Vector3<f64>,
+    /// The target position, km.
+    pub rf: Vector3<f64>,
     pub v_d: Vector3<f64>,
     /// rf - r_fd: target minus where v_d arrives under J2, km.
     pub drf: Vector3<f64>,
     pub tof_s: f64,
+}
+
+/// rf counts as near r0's line when its distance from the line is below this many Keplerian
+/// misses |drf| (the same test as `fast`'s plane search).
+pub const LINE_GATE: f64 = 3.0;
+
+/// Whether `ctx` is a near-degenerate leg, for which `dv2-line` is meant: rf's distance from
+/// r0's line below [`LINE_GATE`] times the Keplerian guess's J2 miss.
+pub fn near_line(ctx: &GuessContext) -> bool {
+    let off = ctx.r0.normalize().cross(&ctx.rf).norm();
+    off < LINE_GATE * ctx.drf.norm()
+}
+
+/// Scale of the asinh compression of rf's offset from r0's line in `dv2-line`, km.
+const LINE_OFFSET_SCALE_KM: f64 = 100.0;
+/// Scale of the asinh compression of dv0 components in `dv2-line`, km/s.
+const LINE_DV_SCALE_KM_S: f64 = 1e-2;
+
+/// The frame (L1, L2, L3) of r0's line and the spin axis (see the module doc).
+fn line_frame(r0: &Vector3<f64>) -> [Vector3<f64>; 3] {
+    let l1 = r0.normalize();
+    let z = Vector3::z();
+    let l3 = (z - l1 * l1.z)
+        .try_normalize(1e-9)
+        .unwrap_or_else(|| (Vector3::x() - l1 * l1.x).normalize());
+    [l1, l3.cross(&l1), l3]
+}
+
+fn kepler_period(body: &Body, r0: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
+    let energy = 0.5 * v.norm_squared() - body.mu_km3_s2 / r0.norm();
+    let a = -body.mu_km3_s2 / (2.0 * energy);
+    if a > 0.0 { body.period_s(a) } else { f64::NAN }
 }
 
 /// The two-body linearised correction (d r_f / d v0)^-1 drf at the Keplerian guess, km/s;
@@ -175,9 +231,7 @@ pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mu
             let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
             let vmag = ctx.v_d.norm();
             let r = ctx.r0.norm();
-            let energy = 0.5 * vmag * vmag - body.mu_km3_s2 / r;
-            let a = -body.mu_km3_s2 / (2.0 * energy);
-            let period = if a > 0.0 { body.period_s(a) } else { f64::NAN };
+            let period = kepler_period(body, &ctx.r0, &ctx.v_d);
             out[0] = r / rb;
             out[1] = vmag / vb;
             out[2] = ctx.v_d.dot(&r_hat) / vmag;
@@ -189,6 +243,24 @@ pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mu
             out[8] = (ctx.drf.dot(&t_hat) / DRF_SCALE_KM).asinh();
             out[9] = (ctx.drf.dot(&n_hat) / DRF_SCALE_KM).asinh();
             out[10] = ctx.tof_s / period;
+        }
+        SampleForm::Dv2Line => {
+            let rb = body.radius_km;
+            let vb = (body.mu_km3_s2 / rb).sqrt();
+            let l = line_frame(&ctx.r0);
+            let (rf, vmag) = (ctx.rf.norm(), ctx.v_d.norm());
+            out[0] = ctx.r0.norm() / rb;
+            out[1] = rf / rb;
+            out[2] = l[0].z;
+            out[3] = ctx.rf.dot(&l[0]) / rf;
+            out[4] = (ctx.rf.dot(&l[1]) / LINE_OFFSET_SCALE_KM).asinh();
+            out[5] = (ctx.rf.dot(&l[2]) / LINE_OFFSET_SCALE_KM).asinh();
+            out[6] = vmag / vb;
+            for k in 0..3 {
+                out[7 + k] = ctx.v_d.dot(&l[k]) / vmag;
+                out[11 + k] = (ctx.drf.dot(&l[k]) / DRF_SCALE_KM).asinh();
+            }
+            out[10] = ctx.tof_s / kepler_period(body, &ctx.r0, &ctx.v_d);
         }
     }
 }
@@ -213,6 +285,9 @@ pub fn encode_outputs(
         SampleForm::Dv2Rtn => {
             let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
             [r_hat, t_hat, n_hat].map(|u| (dv0.dot(&u) / DV_SCALE_KM_S).asinh())
+        }
+        SampleForm::Dv2Line => {
+            line_frame(&ctx.r0).map(|u| (dv0.dot(&u) / LINE_DV_SCALE_KM_S).asinh())
         }
     }
 }
@@ -240,6 +315,12 @@ pub fn decode_outputs(
             let c = out.map(|o| o.clamp(-limit, limit).sinh() * DV_SCALE_KM_S);
             r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
         }
+        SampleForm::Dv2Line => {
+            let l = line_frame(&ctx.r0);
+            let limit = (MAX_DV_KM_S / LINE_DV_SCALE_KM_S).asinh();
+            let c = out.map(|o| o.clamp(-limit, limit).sinh() * LINE_DV_SCALE_KM_S);
+            l[0] * c[0] + l[1] * c[1] + l[2] * c[2]
+        }
     }
 }
 
@@ -255,6 +336,7 @@ mod tests {
     fn ctx() -> GuessContext {
         GuessContext {
             r0: Vector3::new(-3.0e5, 4.0e5, 1.0e4),
+            rf: Vector3::new(2.9e5, -4.1e5, 2.0e4),
             v_d: Vector3::new(-10.0, -7.0, 2.0),
             drf: Vector3::new(120.0, -800.0, 35.0),
             tof_s: 5.0e5,
@@ -277,12 +359,33 @@ mod tests {
     }
 
     #[test]
+    fn the_line_gate_and_frame() {
+        let mut c = ctx();
+        assert!(!near_line(&c));
+        // rf 1000 km off r0's line, with a Keplerian miss of about 800 km: gated.
+        let l = line_frame(&c.r0);
+        c.rf = -c.r0 * 1.5 + l[1] * 1000.0;
+        assert!(near_line(&c));
+        for (i, a) in l.iter().enumerate() {
+            for (j, b) in l.iter().enumerate() {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((a.dot(b) - want).abs() < 1e-12, "{i}, {j}");
+            }
+        }
+        assert!(l[2].z > 0.0 && l[1].cross(&l[2]).dot(&l[0]) > 0.0);
+        // A polar r0 still gets a frame.
+        let polar = line_frame(&Vector3::new(0.0, 0.0, 7e4));
+        assert!(polar.iter().all(|u| (u.norm() - 1.0).abs() < 1e-12));
+    }
+
+    #[test]
     fn sph_form_is_invariant_under_rotation_about_z() {
         let body = Body::builtin("jupiter").unwrap();
         let c = ctx();
         let rot = |v: &Vector3<f64>| rotate_z(v, 1.234);
         let c2 = GuessContext {
             r0: rot(&c.r0),
+            rf: rot(&c.rf),
             v_d: rot(&c.v_d),
             drf: rot(&c.drf),
             tof_s: c.tof_s,

@@ -16,7 +16,8 @@ use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationError, PropagationOptions, State, propagate};
 use crate::kepler::{
-    Branch, Direction, Elements, mean_to_true_anomaly, solve_lambert, state_from_elements,
+    Branch, Direction, Elements, mean_to_true_anomaly, propagate_kepler, solve_lambert,
+    state_from_elements,
 };
 use crate::rng::Rng;
 
@@ -51,6 +52,46 @@ impl Sample {
     pub fn drf(&self) -> Vector3<f64> {
         self.rf - self.r_fd
     }
+}
+
+/// The Keplerian family (N, branch) of the drawn orbit itself: that of the two-body Lambert
+/// solution from r0 to where [r0, v0] arrives after tof without J2, which reproduces v0.
+/// `None` when it cannot be identified (no solution within 1e-6 |v0| of v0).
+///
+/// Where it differs from the sample's (N, branch), v_d belongs to another family than the
+/// drawn orbit: mostly, J2 moved rf so that the drawn orbit's own family has no Keplerian
+/// solution to it (an N-revolution orbit whose tof lies just below the Keplerian minimum for N
+/// revolutions), or, near 180 degrees, a wrong Keplerian plane put another family's solution
+/// closest. v_d then continues, under J2, to another J2 solution of the same leg than v0, km/s
+/// from it, and dv0 is the distance between two solutions rather than a correction of v_d
+/// (models/README.md, "What decides the means").
+pub fn drawn_family(body: &Body, s: &Sample) -> Option<(u32, Branch)> {
+    let mu = body.mu_km3_s2;
+    let (r_kepler, _) = propagate_kepler(mu, &s.r0, &s.v0, s.tof_s).ok()?;
+    let s0 = State::new(s.r0, s.v0);
+    let h = s.r0.cross(&s.v0);
+    let max_revs = (s.tof_s / s.period_s).floor() as u32 + 1;
+    let set = solve_lambert(
+        mu,
+        &s.r0,
+        &r_kepler,
+        s.tof_s,
+        max_revs,
+        direction_of(&s0),
+        Some(&h),
+    )
+    .ok()?;
+    set.solutions
+        .iter()
+        .min_by(|a, b| (a.v0 - s.v0).norm().total_cmp(&(b.v0 - s.v0).norm()))
+        .filter(|b| (b.v0 - s.v0).norm() < 1e-6 * s.v0.norm())
+        .map(|b| (b.revs, b.branch))
+}
+
+/// Whether v_d is of the drawn orbit's own Keplerian family ([`drawn_family`]); `false` also
+/// when that family cannot be identified.
+pub fn family_matched(body: &Body, s: &Sample) -> bool {
+    drawn_family(body, s) == Some((s.revs, s.branch))
 }
 
 /// Why one draw did not give a sample.

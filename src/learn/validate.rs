@@ -3,10 +3,16 @@
 //! terminal miss after J2 propagation) for the Keplerian guess and the network-corrected guess,
 //! overall and per revolution count; plus the mean absolute error of the network per spherical
 //! output component (magnitude km/s, azimuth rad, elevation rad), the paper's accuracy measure.
+//!
+//! Besides the row over all samples, one row covers only the *family-matched* samples, those
+//! whose v_d is of the drawn orbit's own Keplerian family ([`family_matched`]). On the others
+//! (0.1–1 % of Jupiter draws) v_d continues under J2 to another solution of the same leg than
+//! the drawn one, km/s away, which no guess of a correction to v_d can be expected to reach;
+//! they decide the means (see models/README.md).
 
 use super::dataset::context;
 use super::igg::GuessModel;
-use super::samples::Sample;
+use super::samples::{Sample, family_matched};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
@@ -63,8 +69,10 @@ pub struct GuessErrors {
 /// One row of the validation table: a revolution count (or all of them).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct ValidationRow {
-    /// `None` for the row over all samples.
+    /// `None` for the rows over all revolution counts.
     pub revs: Option<u32>,
+    /// Whether the row covers only the family-matched samples (see the module doc).
+    pub family_matched_only: bool,
     pub count: usize,
     pub kepler: GuessErrors,
     pub network: GuessErrors,
@@ -79,6 +87,7 @@ pub struct ValidationRow {
 #[derive(Clone, Debug)]
 struct Case {
     revs: u32,
+    matched: bool,
     dv_kepler: Vector3<f64>,
     miss_kepler: f64,
     dv_net: Vector3<f64>,
@@ -106,6 +115,7 @@ fn evaluate(
     let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
     Some(Case {
         revs: s.revs,
+        matched: family_matched(body, s),
         dv_kepler: s.dv0(),
         miss_kepler: s.drf().norm(),
         dv_net: s.v0 - v_g,
@@ -127,7 +137,7 @@ fn errors(
     }
 }
 
-fn row(revs: Option<u32>, cases: &[&Case]) -> ValidationRow {
+fn row(revs: Option<u32>, family_matched_only: bool, cases: &[&Case]) -> ValidationRow {
     let n = cases.len().max(1) as f64;
     let mut mae = [0.0; 3];
     for c in cases {
@@ -137,6 +147,7 @@ fn row(revs: Option<u32>, cases: &[&Case]) -> ValidationRow {
     }
     ValidationRow {
         revs,
+        family_matched_only,
         count: cases.len(),
         kepler: errors(cases, |c| c.dv_kepler, |c| c.miss_kepler),
         network: errors(cases, |c| c.dv_net, |c| c.miss_net),
@@ -145,7 +156,8 @@ fn row(revs: Option<u32>, cases: &[&Case]) -> ValidationRow {
     }
 }
 
-/// The validation table: one row over all samples, then one per revolution count present.
+/// The validation table: one row over all samples, one over the family-matched ones, then one
+/// per revolution count present (all samples).
 /// A sample the model gives no usable guess for counts with the Keplerian guess (what the
 /// solvers start from then); samples whose guess could not be propagated are left out and
 /// counted in the second return value.
@@ -163,12 +175,13 @@ pub fn validate_model(
     let failed = cases.iter().filter(|c| c.is_none()).count();
     let cases: Vec<Case> = cases.into_iter().flatten().collect();
     let all: Vec<&Case> = cases.iter().collect();
-    let mut rows = vec![row(None, &all)];
+    let matched: Vec<&Case> = cases.iter().filter(|c| c.matched).collect();
+    let mut rows = vec![row(None, false, &all), row(None, true, &matched)];
     let max_rev = cases.iter().map(|c| c.revs).max().unwrap_or(0);
     for n in 0..=max_rev {
         let group: Vec<&Case> = cases.iter().filter(|c| c.revs == n).collect();
         if !group.is_empty() {
-            rows.push(row(Some(n), &group));
+            rows.push(row(Some(n), false, &group));
         }
     }
     (rows, failed)

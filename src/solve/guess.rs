@@ -71,6 +71,7 @@ pub fn corrected_start(
 ) -> Start {
     let ctx = GuessContext {
         r0: leg.r0,
+        rf: leg.rf,
         v_d,
         drf,
         tof_s: leg.tof_s,

@@ -126,7 +126,13 @@ pub fn run_sweep(
     progress: impl Fn(&SweepRow) + Sync,
 ) -> Result<(Vec<SweepRow>, usize), LearnError> {
     use rayon::prelude::*;
-    let data = build_dataset(recipe.form, &recipe.body, samples, recipe.max_dv_km_s);
+    let data = build_dataset(
+        recipe.form,
+        &recipe.body,
+        samples,
+        recipe.max_dv_km_s,
+        recipe.matched_only,
+    );
     if data.rows == 0 {
         return Err(LearnError::EmptyData(format!(
             "no usable samples out of {}",
