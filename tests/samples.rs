@@ -225,3 +225,56 @@ fn a_family_mismatched_sample_labels_v_d_with_another_j2_solution() {
     );
     assert!((sol.v0 - s.v0).norm() > 4.0, "{}", (sol.v0 - s.v0).norm());
 }
+
+/// Two validation draws near 180 degrees whose Keplerian plane is 30 and 45 degrees off the
+/// drawn orbit's: the first-order J2 plane lies within 3 degrees of it, and the Keplerian
+/// solution moved into it is within 0.5 km/s of v0 where v_d is 6 and 11 km/s away.
+#[test]
+fn the_first_order_j2_plane_finds_the_drawn_plane_near_180_degrees() {
+    use j2lambert::learn::igg::prior_velocity;
+    use j2lambert::learn::samples::direction_of;
+    let body = jupiter();
+    let ranges = SampleRanges::default_for("jupiter");
+    let opts = PropagationOptions::default();
+    let angle = |a: &j2lambert::Vector3<f64>, b: &j2lambert::Vector3<f64>| {
+        a.normalize()
+            .dot(&b.normalize())
+            .clamp(-1.0, 1.0)
+            .acos()
+            .to_degrees()
+    };
+    for (seed, index, kepler_off_deg) in [(107, 97, 29.0), (102, 699, 44.0)] {
+        let s = generate_range(&body, &ranges, seed, index, 1, &opts)
+            .unwrap()
+            .remove(0);
+        assert!(family_matched(&body, &s));
+        let n_true = s.r0.cross(&s.v0);
+        let sin = s.r0.normalize().cross(&s.rf.normalize()).norm();
+        assert!(sin < 0.01, "{sin}");
+        assert!(angle(&s.r0.cross(&s.v_d), &n_true) > kepler_off_deg);
+        assert!(s.dv0().norm() > 5.0, "{}", s.dv0().norm());
+        let direction = direction_of(&State::new(s.r0, s.v0));
+        let prior = prior_velocity(
+            &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+        );
+        assert!(angle(&s.r0.cross(&prior), &n_true) < 3.0);
+        assert!((prior - s.v0).norm() < 0.5, "{}", (prior - s.v0).norm());
+        // Without J2 the leg is not near its line in J2's sense: v_d is kept.
+        let flat = body.without_j2();
+        let kept = prior_velocity(
+            &flat, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+        );
+        assert_eq!(kept, s.v_d);
+    }
+    // Far from the line the Keplerian solution is kept.
+    for s in samples(20, 5)
+        .iter()
+        .filter(|s| s.r0.normalize().dot(&s.rf.normalize()).abs() < 0.9)
+    {
+        let direction = direction_of(&State::new(s.r0, s.v0));
+        let kept = prior_velocity(
+            &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+        );
+        assert_eq!(kept, s.v_d);
+    }
+}

@@ -10,10 +10,13 @@
 //! - [`spherical`](crate::kepler::spherical): (magnitude, azimuth, elevation) of a vector.
 //! - [`mean_elements`](crate::kepler::mean_elements): first-order J2 mean <-> osculating
 //!   elements (Brouwer's short-period terms in Lyddane's form).
+//! - [`j2_plane`](crate::kepler::j2_plane): the first-order secular J2 transfer plane of a leg
+//!   whose rf lies near r0's line.
 //!
 //! Units everywhere: km, km/s, s, rad; `mu` in km^3/s^2.
 
 pub mod elements;
+pub mod j2_plane;
 pub mod kepler_propagate;
 pub mod lambert;
 pub mod mean_elements;

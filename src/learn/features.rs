@@ -45,6 +45,7 @@
 
 use crate::Vector3;
 use crate::body::Body;
+use crate::kepler::j2_plane::line_frame;
 use crate::kepler::to_spherical;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -141,16 +142,6 @@ pub fn near_line(ctx: &GuessContext) -> bool {
 const LINE_OFFSET_SCALE_KM: f64 = 100.0;
 /// Scale of the asinh compression of dv0 components in `dv2-line`, km/s.
 const LINE_DV_SCALE_KM_S: f64 = 1e-2;
-
-/// The frame (L1, L2, L3) of r0's line and the spin axis (see the module doc).
-fn line_frame(r0: &Vector3<f64>) -> [Vector3<f64>; 3] {
-    let l1 = r0.normalize();
-    let z = Vector3::z();
-    let l3 = (z - l1 * l1.z)
-        .try_normalize(1e-9)
-        .unwrap_or_else(|| (Vector3::x() - l1 * l1.x).normalize());
-    [l1, l3.cross(&l1), l3]
-}
 
 fn kepler_period(body: &Body, r0: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
     let energy = 0.5 * v.norm_squared() - body.mu_km3_s2 / r0.norm();

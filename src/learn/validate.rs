@@ -11,8 +11,9 @@
 //! they decide the means (see models/README.md).
 
 use super::dataset::context;
-use super::igg::GuessModel;
-use super::samples::{Sample, family_matched};
+use super::features::GuessContext;
+use super::igg::{GuessModel, prior_velocity};
+use super::samples::{Sample, direction_of, family_matched};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
@@ -108,10 +109,36 @@ fn evaluate(
     s: &Sample,
     opts: &PropagationOptions,
 ) -> Option<Case> {
-    let ctx = context(s);
-    // Without a usable guess the solvers start from the Keplerian one: count it as that.
+    let s0 = State::new(s.r0, s.v0);
+    let prior = prior_velocity(
+        body,
+        &s.r0,
+        &s.rf,
+        s.tof_s,
+        s.revs,
+        s.branch,
+        direction_of(&s0),
+        &s.v_d,
+    );
+    // A prior whose propagation fails (its orbit dips into the body) gives way to v_d, as in
+    // the solvers' start.
+    let moved = (prior != s.v_d)
+        .then(|| propagate(body, &State::new(s.r0, prior), s.tof_s, opts).ok())
+        .flatten();
+    let (prior, ctx) = match moved {
+        Some(end) => (
+            prior,
+            GuessContext {
+                v_d: prior,
+                drf: s.rf - end.state.r,
+                ..context(s)
+            },
+        ),
+        None => (s.v_d, context(s)),
+    };
+    // Without a usable guess the solvers start from the prior: count it as that.
     let corr = model.correction(&ctx).unwrap_or_else(Vector3::zeros);
-    let v_g = s.v_d + corr;
+    let v_g = prior + corr;
     let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
     Some(Case {
         revs: s.revs,
@@ -120,7 +147,7 @@ fn evaluate(
         miss_kepler: s.drf().norm(),
         dv_net: s.v0 - v_g,
         miss_net: (s.rf - end.state.r).norm(),
-        sph_err: sph_error(&s.dv0(), &corr),
+        sph_err: sph_error(&s.dv0(), &(v_g - s.v_d)),
     })
 }
 

@@ -7,7 +7,7 @@ use super::shooting::{Shooter, Stop};
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::learn::features::GuessContext;
-use crate::learn::igg::GuessModel;
+use crate::learn::igg::{GuessModel, prior_velocity};
 
 /// A starting velocity and, when it is not the network's, why.
 pub struct Start {
@@ -38,8 +38,10 @@ pub fn usable_model<'m>(
     Ok(model)
 }
 
-/// The network-corrected start from the Keplerian velocity `v_d`, propagating v_d once
-/// (counted) at `prop`. Falls back to `v_d` with a note when there is no usable model.
+/// The network-corrected start from the Keplerian velocity `v_d`: the network's correction of
+/// [`prior_velocity`] (v_d, or, near r0's line and with no normal given, v_d moved into the
+/// first-order J2 plane), which is propagated once (counted) at `prop`. Falls back to `v_d` with a note when there is no
+/// usable model.
 pub fn network_start(
     sh: &mut Shooter,
     v_d: Vector3<f64>,
@@ -55,11 +57,30 @@ pub fn network_start(
             });
         }
     };
+    let leg = sh.leg;
+    // A given normal names the plane.
+    let prior = match leg.normal {
+        Some(_) => v_d,
+        None => prior_velocity(
+            &leg.body,
+            &leg.r0,
+            &leg.rf,
+            leg.tof_s,
+            leg.revs,
+            leg.branch,
+            leg.direction,
+            &v_d,
+        ),
+    };
     let saved = sh.iteration_propagation;
     sh.iteration_propagation = prop;
-    let kepler = sh.evaluate(v_d);
+    let mut start = (prior, sh.evaluate(prior));
+    if start.1.is_err() && prior != v_d {
+        // The prior's orbit could not be propagated (e.g. it dips into the body): use v_d's.
+        start = (v_d, sh.evaluate(v_d));
+    }
     sh.iteration_propagation = saved;
-    Ok(corrected_start(sh.leg, model, v_d, -kepler?.deviation))
+    Ok(corrected_start(leg, model, start.0, -start.1?.deviation))
 }
 
 /// v_d plus the network's correction for the Keplerian miss `drf` = rf - r_f(v_d).
