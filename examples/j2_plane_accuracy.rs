@@ -15,7 +15,11 @@ use j2lambert::learn::ranges::SampleRanges;
 use j2lambert::learn::samples::{direction_of, family_matched, generate_range};
 
 fn angle_deg(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
-    a.normalize().dot(&b.normalize()).clamp(-1.0, 1.0).acos().to_degrees()
+    a.normalize()
+        .dot(&b.normalize())
+        .clamp(-1.0, 1.0)
+        .acos()
+        .to_degrees()
 }
 
 fn main() {
@@ -37,8 +41,9 @@ fn main() {
                 continue;
             }
             let direction = direction_of(&State::new(s.r0, s.v0));
-            let prior =
-                prior_velocity(&body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d);
+            let prior = prior_velocity(
+                &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+            );
             if prior == s.v_d {
                 continue;
             }
