@@ -14,15 +14,13 @@
 
 use j2lambert::Body;
 use j2lambert::Vector3;
-use j2lambert::dynamics::{PropagationOptions, State, propagate};
+use j2lambert::dynamics::{PropagationOptions, State};
 use j2lambert::kepler::{Branch, Direction, elements_from_state};
-use j2lambert::learn::dataset::{DEFAULT_MAX_DV_KM_S, context};
-use j2lambert::learn::features::GuessContext;
-use j2lambert::learn::igg::{GuessModel, prior_velocity};
+use j2lambert::learn::dataset::DEFAULT_MAX_DV_KM_S;
+use j2lambert::learn::igg::GuessModel;
 use j2lambert::learn::library::ModelLibrary;
-use j2lambert::learn::samples::{
-    Sample, direction_of, drawn_family, generate_range, sample_from_state,
-};
+use j2lambert::learn::samples::{Sample, drawn_family, generate_range, sample_from_state};
+use j2lambert::learn::validate::network_guess;
 use j2lambert::solve::plane_search::plane_starts;
 use j2lambert::solve::shooting::{Jacobian, Shooter, Stop};
 use j2lambert::solve::{Leg, SolveOptions, branches_for};
@@ -74,31 +72,6 @@ fn twin(body: &Body, model: &GuessModel, s: &Sample, v: &Vector3<f64>) -> bool {
         .is_ok_and(|t| (t.v_d - s.v_d).norm() < 1e-9)
 }
 
-/// The guess `j2lambert validate` scores: the network's correction of the prior velocity.
-fn network_guess(
-    body: &Body,
-    model: &GuessModel,
-    s: &Sample,
-    prop: &PropagationOptions,
-) -> Vector3<f64> {
-    let direction = direction_of(&State::new(s.r0, s.v0));
-    let prior = prior_velocity(
-        body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
-    );
-    let (prior, ctx) = match propagate(body, &State::new(s.r0, prior), s.tof_s, prop) {
-        Ok(end) if prior != s.v_d => (
-            prior,
-            GuessContext {
-                v_d: prior,
-                drf: s.rf - end.state.r,
-                ..context(s)
-            },
-        ),
-        _ => (s.v_d, context(s)),
-    };
-    prior + model.correction(&ctx).unwrap_or_else(Vector3::zeros)
-}
-
 #[derive(Default)]
 struct Class {
     count: usize,
@@ -121,7 +94,7 @@ fn main() {
     let (mut kepler_all, mut net_all) = (0.0, 0.0);
     let (mut mismatched, mut matched) = (Class::default(), Class::default());
     for (k, s) in samples.iter().enumerate() {
-        let guess = network_guess(&body, model, s, &prop);
+        let guess = network_guess(model, s, &prop);
         let e = (s.v0 - guess).norm();
         kepler_all += s.dv0().norm();
         net_all += e;

@@ -103,25 +103,16 @@ fn sph_error(truth: &Vector3<f64>, pred: &Vector3<f64>) -> [f64; 3] {
     [(a[0] - b[0]).abs(), daz.abs(), (a[2] - b[2]).abs()]
 }
 
-fn evaluate(
-    body: &Body,
-    model: &GuessModel,
-    s: &Sample,
-    opts: &PropagationOptions,
-) -> Option<Case> {
-    let s0 = State::new(s.r0, s.v0);
+/// The guess the solvers would start from for a sample's leg: the network's correction of the
+/// prior velocity ([`prior_velocity`]: v_d, or near r0's line v_d moved into the first-order J2
+/// plane), or the prior itself when the network gives no usable correction. A prior whose
+/// propagation fails (its orbit dips into the body) gives way to v_d, as in the solvers' start.
+pub fn network_guess(model: &GuessModel, s: &Sample, opts: &PropagationOptions) -> Vector3<f64> {
+    let body = &model.body;
+    let direction = direction_of(&State::new(s.r0, s.v0));
     let prior = prior_velocity(
-        body,
-        &s.r0,
-        &s.rf,
-        s.tof_s,
-        s.revs,
-        s.branch,
-        direction_of(&s0),
-        &s.v_d,
+        body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
     );
-    // A prior whose propagation fails (its orbit dips into the body) gives way to v_d, as in
-    // the solvers' start.
     let moved = (prior != s.v_d)
         .then(|| propagate(body, &State::new(s.r0, prior), s.tof_s, opts).ok())
         .flatten();
@@ -136,9 +127,16 @@ fn evaluate(
         ),
         None => (s.v_d, context(s)),
     };
-    // Without a usable guess the solvers start from the prior: count it as that.
-    let corr = model.correction(&ctx).unwrap_or_else(Vector3::zeros);
-    let v_g = prior + corr;
+    prior + model.correction(&ctx).unwrap_or_else(Vector3::zeros)
+}
+
+fn evaluate(
+    body: &Body,
+    model: &GuessModel,
+    s: &Sample,
+    opts: &PropagationOptions,
+) -> Option<Case> {
+    let v_g = network_guess(model, s, opts);
     let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
     Some(Case {
         revs: s.revs,
