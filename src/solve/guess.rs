@@ -40,8 +40,8 @@ pub fn usable_model<'m>(
 
 /// The network-corrected start from the Keplerian velocity `v_d`: the network's correction of
 /// [`prior_velocity`] (v_d, or, near r0's line and with no normal given, v_d moved into the
-/// first-order J2 plane), which is propagated once (counted) at `prop`. Falls back to `v_d` with a note when there is no
-/// usable model.
+/// first-order J2 plane), which is propagated once (counted) at `prop`. Falls back to `v_d`
+/// with a note when there is no usable model.
 pub fn network_start(
     sh: &mut Shooter,
     v_d: Vector3<f64>,
