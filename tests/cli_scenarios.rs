@@ -135,6 +135,21 @@ fn run_all_methods_reports_totals_and_speed_ups() {
         assert_eq!(t["converged_legs"], 3, "{t}");
         assert!(t["dv_total_km_s"].as_f64().unwrap() > 0.0);
     }
+    // Leg 2's right-branch and N = 2 arcs pass through the Earth: shown as impacts, never a
+    // leg's best.
+    let mut impacts = 0;
+    for leg in j["legs"].as_array().unwrap() {
+        let variants = leg["variants"].as_array().unwrap();
+        let best = &variants[leg["best"].as_u64().unwrap() as usize];
+        assert_eq!(best["status"], "converged", "{best}");
+        for v in variants.iter().filter(|v| v["status"] == "impact") {
+            assert!(v["min_radius_km"].as_f64().unwrap() < 6378.137, "{v}");
+            assert_eq!(v["converged"], false);
+            impacts += 1;
+        }
+    }
+    assert!(impacts >= 3, "{impacts}");
+    assert!(t.contains(" imp "), "{t}");
     // 3 legs x 4 methods.
     assert_eq!(j["legs"].as_array().unwrap().len(), 12);
 }

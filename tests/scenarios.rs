@@ -2,7 +2,9 @@
 //! re-propagated to its target; saving round-trips and is atomic; bad input gets errors that
 //! name the file position, leg and field, and never stops the other legs.
 
-use j2lambert::dynamics::{PropagationOptions, State, propagate};
+#[path = "support/reference.rs"]
+mod reference;
+
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::scenario::moons::builtin_moons;
 use j2lambert::scenario::plan::Plan;
@@ -41,15 +43,18 @@ fn leg_issue(plan: &Plan, k: usize) -> &Issue {
 }
 
 /// Re-propagates a solution and returns its miss, km.
+/// The miss of v0 by the independent reference integrator (`tests/support/reference.rs`).
 fn repropagate_miss(leg: &j2lambert::solve::Leg, v0: &j2lambert::Vector3<f64>) -> f64 {
-    let p = propagate(
-        &leg.body,
-        &State::new(leg.r0, *v0),
+    let b = &leg.body;
+    let arc = reference::propagate_reference(
+        b.mu_km3_s2,
+        b.radius_km,
+        b.j2,
+        leg.r0.into(),
+        (*v0).into(),
         leg.tof_s,
-        &PropagationOptions::default(),
-    )
-    .unwrap();
-    (p.state.r - leg.rf).norm()
+    );
+    (j2lambert::Vector3::from(arc.r) - leg.rf).norm()
 }
 
 #[test]

@@ -7,8 +7,9 @@ mod cases;
 use j2lambert::dynamics::{PropagationOptions, State, propagate, propagate_with_velocity_partials};
 use j2lambert::kepler::{Branch, Direction, min_tof_s, solve_lambert_branch};
 use j2lambert::learn::library::ModelLibrary;
+use j2lambert::solve::verify::verification_options;
 use j2lambert::solve::{
-    Leg, LegError, Method, Solution, SolveError, SolveOptions, hl, shooting, solve,
+    Leg, LegError, Method, Solution, SolveError, SolveOptions, Status, hl, shooting, solve,
     solve_with_model,
 };
 use j2lambert::{Body, Matrix3, Vector3};
@@ -17,15 +18,12 @@ fn jupiter() -> Body {
     Body::builtin("jupiter").unwrap()
 }
 
-/// Independent re-propagation of a solution's v0: the miss and the arrival velocity.
+/// Re-propagation of a solution's v0 at the verification's settings (the default tolerance):
+/// the miss and the arrival velocity it must report. (The check against an integrator that
+/// shares no code with this one is `tests/verification.rs`.)
 fn repropagate(leg: &Leg, v0: &Vector3<f64>) -> (f64, Vector3<f64>) {
-    let p = propagate(
-        &leg.body,
-        &State::new(leg.r0, *v0),
-        leg.tof_s,
-        &PropagationOptions::default(),
-    )
-    .unwrap();
+    let opts = verification_options(leg, SolveOptions::default().tol_km, &Default::default());
+    let p = propagate(&leg.body, &State::new(leg.r0, *v0), leg.tof_s, &opts).unwrap();
     ((p.state.r - leg.rf).norm(), p.state.v)
 }
 
@@ -54,7 +52,12 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
         s.miss_km
     );
     assert!((vf - s.vf).norm() <= 1e-9, "vf differs from re-propagation");
-    assert_eq!(s.converged, s.miss_km < opts.tol_km);
+    assert_eq!(s.converged, s.status == Status::Converged);
+    if s.converged {
+        assert!(s.miss_km + s.integration_error_km < opts.tol_km);
+        assert_eq!(s.reached, Some(leg.family()), "{:?}", s.message);
+        assert!(!s.impact);
+    }
     if s.converged {
         // A converged solution carries a message only to warn: an impact, a missing or
         // out-of-range network, or fast's hand-overs between its stages.
@@ -97,8 +100,12 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
         .iter()
         .copied()
         .fold(f64::INFINITY, f64::min);
+    // The history holds the iteration's own measurements; the returned miss is the accurate
+    // verification's, which differs from them by the iteration's integration error at most
+    // (1e4 x rel_tol x |rf| x (N + 1), fast's ERROR_GAIN model, at the default 1e-12).
+    let iteration_error = 1e4 * 1e-12 * leg.rf.norm() * (leg.revs as f64 + 1.0);
     assert!(
-        (best - s.miss_km).abs() <= 1e-9 * (1.0 + best),
+        (best - s.miss_km).abs() <= 1e-9 * (1.0 + best) + iteration_error,
         "returned miss {} is not the best of the history {best}",
         s.miss_km
     );
@@ -112,18 +119,25 @@ fn check_counters(s: &Solution) {
     }
     match s.method {
         Method::Sn => {
-            assert_eq!(s.propagations, 1 + 4 * s.iterations);
+            // The paper's 4 i + 1, and the accurate verifications.
+            assert!(s.verifications >= 1);
+            assert_eq!(s.propagations, 1 + 4 * s.iterations + s.verifications);
             assert_eq!(s.kepler_solves, 1);
         }
         Method::Hl => {
             assert_eq!(s.kepler_solves, 1 + s.iterations);
-            assert!(s.propagations <= 1 + s.iterations && s.propagations >= 1);
+            assert!(s.verifications >= 1);
+            assert!(s.propagations <= 1 + s.iterations + s.verifications);
         }
         Method::Dnn => {
             // The Keplerian miss for the network, then the paper's 4 i + 1 (or sn's count
             // when there is no network).
             let with_net = s.guess_v0 != s.kepler_v0;
-            assert_eq!(s.propagations, 1 + with_net as usize + 4 * s.iterations);
+            assert!(s.verifications >= 1);
+            assert_eq!(
+                s.propagations,
+                1 + with_net as usize + 4 * s.iterations + s.verifications
+            );
             assert_eq!(s.kepler_solves, 1);
         }
         Method::Fast => {
@@ -519,7 +533,10 @@ fn the_best_iterate_is_returned_not_the_last() {
     let (case, s) = found.expect("an overshooting first step among 400 N = 10 legs");
     check_invariants(&case.leg, &s, &opts);
     assert_eq!(s.v0, s.kepler_v0);
-    assert_eq!(s.miss_km, s.residual_history[0]);
+    // The start's miss, as the accurate verification measures it.
+    let (miss, _) = repropagate(&case.leg, &s.kepler_v0);
+    assert_eq!(s.miss_km, miss);
+    assert!((s.miss_km - s.residual_history[0]).abs() < 1e-3 * s.miss_km);
 }
 
 #[test]
@@ -575,7 +592,11 @@ fn shooter_pieces_for_other_methods_verify_afresh() {
     assert_eq!(stop, shooting::Stop::Converged);
     let s = sh.finish(Method::Sn, kep.v0, kep.v0, stop);
     assert!(s.converged, "{:?}", s.message);
-    assert_eq!(s.propagations, 1, "the verification");
+    assert!(s.verifications >= 1);
+    assert_eq!(
+        s.propagations, s.verifications,
+        "only verifications are plain"
+    );
     assert_eq!(s.stm_propagations, s.iterations + 1);
     assert_eq!(repropagate(&case.leg, &s.v0).0, s.miss_km);
     assert!((s.v0 - reference.v0).norm() < 1e-6);
@@ -596,9 +617,12 @@ fn shooter_pieces_for_other_methods_verify_afresh() {
         50,
     );
     let s = sh.finish(Method::Sn, kep.v0, kep.v0, stop);
-    assert_eq!(s.propagations, 2 + 4 * s.iterations);
+    assert_eq!(s.propagations, 1 + 4 * s.iterations + s.verifications);
     assert_eq!(repropagate(&case.leg, &s.v0).0, s.miss_km);
-    assert_eq!(s.converged, s.miss_km < opts.tol_km);
+    assert_eq!(
+        s.converged,
+        s.miss_km + s.integration_error_km < opts.tol_km
+    );
 }
 
 /// A leg of the default bench 0.26 deg from 180 deg (N = 7), where the Keplerian plane is far

@@ -10,7 +10,7 @@ use j2lambert::Vector3;
 use j2lambert::bench::Row;
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::scenario::{LegResult, Scenario, VariantResult, shipped};
-use j2lambert::solve::{LegError, Method, Solution, SolveError};
+use j2lambert::solve::{LegError, Method, Solution, SolveError, Status};
 use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;
 use j2lambert::tui::fig3_view::{Curve, Fig3View};
@@ -78,12 +78,20 @@ fn fake_solution(
     Solution {
         method,
         branch: leg.branch,
+        status: if converged {
+            Status::Converged
+        } else {
+            Status::NotConverged
+        },
         converged,
         v0: kepler_v0 + Vector3::new(0.001 * (m + 1.0), -0.002, 0.0005),
         vf: Vector3::new(-3.0, 9.0, 0.1),
         miss_km: miss,
+        integration_error_km: 1e-5,
+        reached: Some(leg.family()),
         iterations,
         propagations: 2 * iterations + 1,
+        verifications: 1,
         stm_propagations: if method == Method::Fast { 1 } else { 0 },
         kepler_solves: iterations,
         seconds: [1.2e-4, 2.9e-4, 3.6e-4, 1.5e-4][m as usize] * (1.0 + leg.revs as f64),

@@ -88,6 +88,7 @@ pub fn draw_case(rng: &mut Rng, body: &Body, ranges: &SampleRanges, revs: u32) -
             branch,
             direction,
             normal: None,
+            min_radius_km: None,
         };
         if leg.validate().is_err() {
             continue;
@@ -144,7 +145,7 @@ pub fn draw_cases(
 }
 
 /// Parses a list of revolution counts: `0..=10`, `0..10`, `3` or `0,2,5` (no duplicates,
-/// each at most [`crate::kepler::MAX_REVS_LIMIT`]).
+/// each at most [`crate::solve::MAX_REVS`]).
 pub fn parse_revs(s: &str) -> Result<Vec<u32>, String> {
     let t = s.trim();
     let num = |x: &str| {
@@ -174,10 +175,10 @@ pub fn parse_revs(s: &str) -> Result<Vec<u32>, String> {
         if list[..i].contains(n) {
             return Err(format!("{n} is listed twice"));
         }
-        if *n > crate::kepler::MAX_REVS_LIMIT {
+        if *n > crate::solve::MAX_REVS {
             return Err(format!(
                 "{n} is above the limit of {} revolutions",
-                crate::kepler::MAX_REVS_LIMIT
+                crate::solve::MAX_REVS
             ));
         }
     }

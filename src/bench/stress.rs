@@ -276,6 +276,7 @@ fn try_stress_case(
         branch,
         direction,
         normal: Some(normal),
+        min_radius_km: None,
     };
     leg.validate().ok()?;
     Some(StressCase {

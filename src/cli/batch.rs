@@ -142,6 +142,10 @@ fn parse_case(text: &str) -> Result<Case, (Value, String)> {
         None => None,
         Some(n) => Some(vec3("normal", n).map_err(fail)?),
     };
+    let min_radius_km = match obj.get("min_radius_km").filter(|v| !v.is_null()) {
+        None => None,
+        Some(m) => Some(number("min_radius_km", m).map_err(fail)?),
+    };
     let legs: Vec<Leg> = branches
         .into_iter()
         .map(|branch| Leg {
@@ -153,6 +157,7 @@ fn parse_case(text: &str) -> Result<Case, (Value, String)> {
             branch,
             direction,
             normal,
+            min_radius_km,
         })
         .collect();
     for leg in &legs {

@@ -9,7 +9,7 @@ use super::parse;
 use super::scenario_arg::load_scenario;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
-use crate::solve::Method;
+use crate::solve::{Method, Status};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
@@ -116,7 +116,13 @@ fn table(results: &[LegResult]) -> String {
                         r.method.to_string(),
                         v.leg.revs,
                         format!("{}{mark}", v.leg.branch),
-                        if sol.converged { "yes" } else { "NO" },
+                        match sol.status {
+                            Status::Converged if sol.impact => "imp!",
+                            Status::Converged => "yes",
+                            Status::NotConverged => "NO",
+                            Status::Impact => "imp",
+                            Status::WrongFamily => "fam",
+                        },
                         opt(v.dv_departure_km_s, 3),
                         opt(v.dv_arrival_km_s, 3),
                         opt(v.dv_total_km_s, 3),
@@ -128,7 +134,7 @@ fn table(results: &[LegResult]) -> String {
                     if !sol.converged
                         && let Some(m) = &sol.message
                     {
-                        s += &format!("      not converged: {m}\n");
+                        s += &format!("      {m}\n");
                     }
                 }
                 Err(e) => {
@@ -144,7 +150,9 @@ fn table(results: &[LegResult]) -> String {
             }
         }
     }
-    s += "(dv in km/s; * marks a leg's lowest-dv converged variant, which the tour totals use)\n";
+    s += "(dv in km/s; * marks a leg's lowest-dv converged variant, which the tour totals use; \
+          conv: yes, NO, imp = arrives through the body, fam = arrives on another revolution \
+          count, branch or direction, imp! = through the body but counted with --allow-impact)\n";
     s
 }
 
@@ -206,9 +214,14 @@ fn report_json(
                         "revs": v.leg.revs,
                         "branch": v.leg.branch.to_string(),
                         "converged": s.converged,
+                        "status": s.status,
+                        "impact": s.impact,
+                        "min_radius_km": s.min_radius_km,
+                        "reached": s.reached,
                         "v0": json_vec(&s.v0),
                         "vf": json_vec(&s.vf),
                         "miss_km": s.miss_km,
+                        "integration_error_km": s.integration_error_km,
                         "iterations": s.iterations,
                         "propagations": s.propagations,
                         "stm_propagations": s.stm_propagations,
@@ -262,10 +275,19 @@ fn report_json(
     })
 }
 
+/// The status as its JSON word (`converged`, `not_converged`, `impact`, `wrong_family`).
+fn status_key(s: Status) -> String {
+    serde_json::to_value(s)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default()
+}
+
 fn report_csv(results: &[LegResult]) -> String {
     let mut s = String::from(
         "leg,name,method,revs,branch,converged,miss_km,iterations,propagations,seconds,\
-         dv_departure_km_s,dv_arrival_km_s,dv_total_km_s,v0_x,v0_y,v0_z,error\n",
+         dv_departure_km_s,dv_arrival_km_s,dv_total_km_s,v0_x,v0_y,v0_z,status,min_radius_km,\
+         integration_error_km,error\n",
     );
     let f = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
     for r in results {
@@ -274,7 +296,7 @@ fn report_csv(results: &[LegResult]) -> String {
             match &v.solution {
                 Ok(sol) => {
                     s += &format!(
-                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
                         r.index,
                         r.method,
                         v.leg.revs,
@@ -289,12 +311,15 @@ fn report_csv(results: &[LegResult]) -> String {
                         f(v.dv_total_km_s),
                         sol.v0.x,
                         sol.v0.y,
-                        sol.v0.z
+                        sol.v0.z,
+                        status_key(sol.status),
+                        sol.min_radius_km,
+                        sol.integration_error_km
                     );
                 }
                 Err(e) => {
                     s += &format!(
-                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,\"{}\"\n",
+                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,,,,\"{}\"\n",
                         r.index,
                         r.method,
                         v.leg.revs,

@@ -27,6 +27,13 @@ pub struct Args {
     /// Iteration cap (default: the method's, sn 2000, hl 10000).
     #[arg(long)]
     pub max_iterations: Option<usize>,
+    /// Smallest radius the arc may pass at, km (default: the body's radius); an arc below it
+    /// is an impact, not a solution.
+    #[arg(long)]
+    pub min_radius_km: Option<f64>,
+    /// Count arcs through the body (below the minimum radius) as converged.
+    #[arg(long)]
+    pub allow_impact: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -40,9 +47,12 @@ pub fn solution_json(s: &Solution) -> serde_json::Value {
         "method": s.method.to_string(),
         "branch": s.branch.to_string(),
         "converged": s.converged,
+        "status": s.status,
         "v0": json_vec(&s.v0),
         "vf": json_vec(&s.vf),
         "miss_km": s.miss_km,
+        "integration_error_km": s.integration_error_km,
+        "reached": s.reached,
         "iterations": s.iterations,
         "propagations": s.propagations,
         "stm_propagations": s.stm_propagations,
@@ -67,6 +77,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let opts = SolveOptions {
         tol_km: args.tol_km,
         max_iterations: args.max_iterations,
+        allow_impact: args.allow_impact,
         ..SolveOptions::default()
     };
     let lib = if args.method.0.iter().any(|m| m.uses_network()) {
@@ -86,6 +97,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             branch,
             direction,
             normal: t.normal,
+            min_radius_km: args.min_radius_km,
         };
         for &method in &args.method.0 {
             solutions.push(solve_with_model(&leg, method, &opts, model)?);

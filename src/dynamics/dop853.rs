@@ -127,6 +127,14 @@ pub trait StepObserver<const N: usize> {
     fn dense(&mut self, dense: &DenseOutput<N>) {
         let _ = dense;
     }
+
+    /// Asked after each accepted step (and its dense output): `true` ends the integration
+    /// there, before `t_end` (an event the observer found, e.g. a time reached by a
+    /// regularised integration whose independent variable is not time).
+    #[inline(always)]
+    fn stop(&mut self) -> bool {
+        false
+    }
 }
 
 /// An observer that watches nothing.
@@ -370,12 +378,32 @@ macro_rules! stage {
 /// evaluating `f` beyond one finiteness check of the initial derivative.
 #[inline]
 pub fn integrate<const N: usize, F, O>(
+    f: F,
+    t0: f64,
+    y0: &[f64; N],
+    t_end: f64,
+    opts: &Dop853Options,
+    observer: &mut O,
+) -> Result<Dop853Solution<N>, IntegrationError>
+where
+    F: FnMut(f64, &[f64; N], &mut [f64; N]),
+    O: StepObserver<N>,
+{
+    integrate_from_step(f, t0, y0, t_end, opts, observer, None)
+}
+
+/// [`integrate`] whose first step tries `first_step` (its size; the direction is that of
+/// `t_end - t0`) instead of HINIT's estimate: for a short remainder of an arc whose step size is
+/// already known, which then takes one step instead of HINIT's cautious start.
+#[inline]
+pub fn integrate_from_step<const N: usize, F, O>(
     mut f: F,
     t0: f64,
     y0: &[f64; N],
     t_end: f64,
     opts: &Dop853Options,
     observer: &mut O,
+    first_step: Option<f64>,
 ) -> Result<Dop853Solution<N>, IntegrationError>
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
@@ -405,10 +433,15 @@ where
 
     let mut k2 = [0.0; N];
     let mut k3 = [0.0; N];
-    let mut h = hinit(
-        &mut f, t, &y, &k1, dir, hmax, m, rtol, atol, &mut k2, &mut k3,
-    );
-    stats.evaluations += 1;
+    let mut h = match first_step.filter(|h| h.is_finite() && *h != 0.0) {
+        Some(h0) => dir * h0.abs().min(hmax),
+        None => {
+            stats.evaluations += 1;
+            hinit(
+                &mut f, t, &y, &k1, dir, hmax, m, rtol, atol, &mut k2, &mut k3,
+            )
+        }
+    };
 
     let mut k4 = [0.0; N];
     let mut k5 = [0.0; N];
@@ -549,7 +582,7 @@ where
             y = y_new;
             k1 = k13;
             t = t_new;
-            if last {
+            if last || observer.stop() {
                 return Ok(Dop853Solution { t, y, stats });
             }
             if h_new.abs() > hmax {

@@ -8,12 +8,15 @@
 //! - [`propagate`](mod@crate::dynamics::propagate): [`propagate()`](crate::dynamics::propagate()),
 //!   [`propagate_with_stm`](crate::dynamics::propagate_with_stm),
 //!   [`propagate_with_velocity_partials`](crate::dynamics::propagate_with_velocity_partials).
+//! - [`sundman`](crate::dynamics::sundman): [`propagate_sundman`](crate::dynamics::propagate_sundman),
+//!   the same propagation in a regularised time, used to verify solutions.
 //! - [`trajectory`](crate::dynamics::trajectory):
 //!   [`sample_trajectory`](crate::dynamics::sample_trajectory) for plots.
 
 pub mod dop853;
 pub mod j2;
 pub mod propagate;
+pub mod sundman;
 pub mod trajectory;
 
 pub use dop853::{
@@ -25,4 +28,5 @@ pub use propagate::{
     Propagation, PropagationError, PropagationOptions, State, propagate, propagate_with_stm,
     propagate_with_velocity_partials,
 };
+pub use sundman::propagate_sundman;
 pub use trajectory::sample_trajectory;

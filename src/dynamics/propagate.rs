@@ -96,6 +96,10 @@ pub struct PropagationOptions {
     pub abs_tol: f64,
     /// Most step attempts (accepted plus rejected) before failing.
     pub max_steps: usize,
+    /// Integrate plain propagations ([`propagate`]) in Sundman's regularised time
+    /// ([`super::sundman`]): fewer steps for a smaller error at tight tolerances. The
+    /// variational propagations always integrate in physical time.
+    pub regularized: bool,
 }
 
 impl Default for PropagationOptions {
@@ -104,6 +108,7 @@ impl Default for PropagationOptions {
             rel_tol: 1e-12,
             abs_tol: 1e-12,
             max_steps: 1_000_000,
+            regularized: false,
         }
     }
 }
@@ -160,13 +165,16 @@ pub enum PropagationError {
 }
 
 /// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
-/// zero: returns `s0`).
+/// zero: returns `s0`); in regularised time when `opts.regularized`.
 pub fn propagate(
     body: &Body,
     s0: &State,
     tof_s: f64,
     opts: &PropagationOptions,
 ) -> Result<Propagation, PropagationError> {
+    if opts.regularized {
+        return super::sundman::propagate_sundman(body, s0, tof_s, opts);
+    }
     validate(body, s0, tof_s, opts)?;
     let g = J2Gravity::new(body);
     let rhs = |_t: f64, y: &[f64; 6], dy: &mut [f64; 6]| state_rhs(&g, y, dy);

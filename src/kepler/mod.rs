@@ -10,6 +10,7 @@
 //! - [`spherical`](crate::kepler::spherical): (magnitude, azimuth, elevation) of a vector.
 //! - [`mean_elements`](crate::kepler::mean_elements): first-order J2 mean <-> osculating
 //!   elements (Brouwer's short-period terms in Lyddane's form).
+//! - [`swept`](crate::kepler::swept): the angle a two-body arc sweeps, whole turns included.
 //! - [`j2_plane`](crate::kepler::j2_plane): the first-order secular J2 transfer plane of a leg
 //!   whose rf lies near r0's line.
 //!
@@ -22,6 +23,7 @@ pub mod lambert;
 pub mod mean_elements;
 pub mod sensitivity;
 pub mod spherical;
+pub mod swept;
 
 pub use elements::{
     CIRCULAR_E, EQUATORIAL_SIN_I, Elements, eccentric_to_mean_anomaly, eccentric_to_true_anomaly,
@@ -38,3 +40,4 @@ pub use mean_elements::{
 };
 pub use sensitivity::position_velocity_sensitivity;
 pub use spherical::{from_spherical, to_spherical};
+pub use swept::swept_angle_rad;

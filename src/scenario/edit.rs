@@ -50,6 +50,7 @@ impl LegSpec {
             method: None,
             prograde: None,
             normal: None,
+            min_radius_km: None,
         }
     }
 

@@ -110,6 +110,9 @@ pub struct LegSpec {
     /// Transfer-plane normal for 180/360-degree legs (default: the departure orbit's r x v).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub normal: Option<[f64; 3]>,
+    /// Smallest radius the arc may pass at, km (default: the body's radius).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_radius_km: Option<f64>,
 }
 
 /// Where a leg starts or ends.

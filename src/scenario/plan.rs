@@ -21,7 +21,8 @@ use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::PropagationOptions;
 use crate::kepler::elements::{Elements, from_rp_ra, mean_to_true_anomaly, state_from_elements};
-use crate::kepler::{Branch, Direction, MAX_REVS_LIMIT, min_tof_s};
+use crate::kepler::{Branch, Direction, min_tof_s};
+use crate::solve::MAX_REVS;
 use crate::solve::{Leg, LegError, Method, SolveOptions};
 
 /// Upper bound of `revs = "all"` when `max_revs` is not given.
@@ -422,6 +423,7 @@ impl LegContext<'_> {
             (None, Some(v)) => Some(r0.cross(&v)).filter(|n| n.norm() > 0.0),
             _ => None,
         };
+        let min_radius_km = spec.min_radius_km;
         let leg_for = |revs: u32, branch: Branch| Leg {
             body: self.body.clone(),
             r0,
@@ -431,6 +433,7 @@ impl LegContext<'_> {
             branch,
             direction,
             normal,
+            min_radius_km,
         };
         let branches = |revs: u32| -> Vec<Branch> {
             if revs == 0 {
@@ -454,11 +457,10 @@ impl LegContext<'_> {
             }
             Revs::All => {
                 let max = spec.max_revs.unwrap_or(DEFAULT_MAX_REVS);
-                if max > MAX_REVS_LIMIT {
-                    return Err(self.issue(
-                        "max_revs",
-                        format!("must be at most {MAX_REVS_LIMIT}, got {max}"),
-                    ));
+                if max > MAX_REVS {
+                    return Err(
+                        self.issue("max_revs", format!("must be at most {MAX_REVS}, got {max}"))
+                    );
                 }
                 for n in 0..=max {
                     let probe = leg_for(n, branches(n)[0]);

@@ -43,7 +43,8 @@ pub struct LegResult {
 }
 
 impl LegResult {
-    /// The converged variant with the smallest total Δv (or miss, when Δv is undefined).
+    /// The converged variant with the smallest total Δv (or miss, when Δv is undefined); never
+    /// an arc below the leg's minimum radius, even when `--allow-impact` counts it converged.
     pub fn best(&self) -> Option<&VariantResult> {
         let key = |v: &VariantResult| {
             v.dv_total_km_s
@@ -51,7 +52,7 @@ impl LegResult {
         };
         self.variants
             .iter()
-            .filter(|v| v.converged())
+            .filter(|v| v.converged() && v.solution.as_ref().is_ok_and(|s| !s.impact))
             .min_by(|a, b| key(a).total_cmp(&key(b)))
     }
 

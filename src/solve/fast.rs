@@ -348,6 +348,7 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
         method: Method::Fast,
         iterations: failed.iterations + h.iterations,
         propagations: failed.propagations + h.propagations,
+        verifications: failed.verifications + h.verifications,
         stm_propagations: failed.stm_propagations + h.stm_propagations,
         kepler_solves: failed.kepler_solves + h.kepler_solves,
         seconds: failed.seconds + h.seconds,
@@ -411,8 +412,7 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
             None => {
                 sh.iteration_propagation = tolerance_for(&full, expected, scale);
                 let at_full = sh.iteration_propagation == full;
-                let mut it = sh
-                    .evaluate(v)
+                let mut it = measure(sh, v)
                     .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
                 if it.miss_km < REMEASURE_BELOW * expected && !at_full {
                     it = remeasure(sh, &it, scale)
@@ -422,9 +422,8 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
                 it
             }
         };
-        let at_full = sh.iteration_propagation == full;
         if it.miss_km < tol_km {
-            if at_full {
+            if it.verified.is_some() {
                 return Ok(Stop::Converged);
             }
             expected = 0.0;
@@ -503,8 +502,7 @@ fn broyden(
     let mut stalls = 0;
     let mut expected;
     loop {
-        let at_full = sh.iteration_propagation == full;
-        if cur.miss_km < tol_km && at_full {
+        if cur.miss_km < tol_km && cur.verified.is_some() {
             return (Stop::Converged, None);
         }
         if sh.iterations >= cap {
@@ -558,7 +556,7 @@ fn broyden(
         };
         sh.iterations += 1;
         let it = loop {
-            let measured = sh.evaluate(v).and_then(|it| {
+            let measured = measure(sh, v).and_then(|it| {
                 if it.miss_km < 0.3 * expected && sh.iteration_propagation != full {
                     remeasure(sh, &it, scale)
                 } else {
@@ -581,11 +579,21 @@ fn broyden(
     }
 }
 
+/// Propagates `v` at the iteration's settings; at the leg's own (the expected miss is below
+/// what a loose propagation can measure) that propagation is the accurate verification.
+fn measure(sh: &mut Shooter, v: Vector3<f64>) -> Result<Iterate, Stop> {
+    if sh.iteration_propagation == sh.opts.propagation {
+        sh.evaluate_verified(v)
+    } else {
+        sh.evaluate(v)
+    }
+}
+
 /// Propagates `it`'s velocity again at the tolerance its (smaller than expected) miss calls
 /// for: a miss well below the one the tolerance was chosen for may be mostly propagation error.
 fn remeasure(sh: &mut Shooter, it: &Iterate, scale: f64) -> Result<Iterate, Stop> {
     sh.iteration_propagation = tolerance_for(&sh.opts.propagation, it.miss_km, scale);
-    sh.evaluate(it.v0)
+    measure(sh, it.v0)
 }
 
 /// Where [`fall_back`] restarts when Newton from the best iterate fails.

@@ -134,7 +134,11 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
     let mut last_failure: Option<String> = None;
     loop {
         if cur.miss_km < tol {
-            return Stop::Converged;
+            match sh.confirm(&mut cur) {
+                Ok(true) => return Stop::Converged,
+                Ok(false) => {}
+                Err(stop) => return stop,
+            }
         }
         if sh.iterations >= cap {
             return Stop::CapReached { cap };

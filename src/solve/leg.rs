@@ -25,9 +25,12 @@
 use crate::Vector3;
 use crate::body::Body;
 use crate::kepler::{
-    Branch, DEGENERATE_SIN, Direction, LambertError, LambertSolution, MAX_REVS_LIMIT, min_tof_s,
+    Branch, DEGENERATE_SIN, Direction, LambertError, LambertSolution, min_tof_s,
     solve_lambert_branch,
 };
+
+/// Most complete revolutions a leg may ask for (Galilean tours use legs of more than 10).
+pub const MAX_REVS: u32 = 20;
 
 /// One J2-perturbed Lambert problem: from `r0` to `rf` in `tof_s` around `body`.
 #[derive(Clone, Debug, PartialEq)]
@@ -49,6 +52,9 @@ pub struct Leg {
     /// Departure-orbit normal (e.g. r0 x v0 of the orbit one leaves), needed only when r0 and
     /// rf are (anti-)parallel and so do not fix the transfer plane.
     pub normal: Option<Vector3<f64>>,
+    /// Smallest radius the arc may pass at, km; `None`: the body's radius. An arc below it is
+    /// an impact, not a solution.
+    pub min_radius_km: Option<f64>,
 }
 
 /// Why a leg cannot be solved. Each variant names the field at fault.
@@ -118,6 +124,21 @@ impl Leg {
             branch,
             direction: Direction::Prograde,
             normal: None,
+            min_radius_km: None,
+        }
+    }
+
+    /// The smallest radius the arc may pass at, km (the body's radius unless the leg says).
+    pub fn min_radius(&self) -> f64 {
+        self.min_radius_km.unwrap_or(self.body.radius_km)
+    }
+
+    /// The family (revolutions, branch, direction) the leg asks for.
+    pub fn family(&self) -> super::Family {
+        super::Family {
+            revs: self.revs,
+            branch: Some(self.branch),
+            direction: self.direction,
         }
     }
 
@@ -172,12 +193,25 @@ impl Leg {
         if !(self.tof_s.is_finite() && self.tof_s > 0.0) {
             return invalid("tof", "finite and > 0 (s)", self.tof_s.to_string());
         }
-        if self.revs > MAX_REVS_LIMIT {
+        if self.revs > MAX_REVS {
             return invalid(
                 "revs",
-                &format!("at most {MAX_REVS_LIMIT}"),
+                &format!("at most {MAX_REVS}"),
                 self.revs.to_string(),
             );
+        }
+        if let Some(m) = self.min_radius_km {
+            let lowest = self.r0.norm().min(self.rf.norm());
+            if !(m.is_finite() && m >= 0.0 && m < lowest) {
+                return invalid(
+                    "min_radius_km",
+                    &format!(
+                        "finite, >= 0 and below the lower of |r0| and |rf| ({lowest} km), which \
+                         the arc passes by"
+                    ),
+                    m.to_string(),
+                );
+            }
         }
         if (self.revs == 0) != (self.branch == Branch::Single) {
             let what = if self.revs == 0 {

@@ -49,8 +49,10 @@ pub mod leg;
 pub mod plane_search;
 pub mod shooting;
 pub mod sn;
+pub mod verify;
 
-pub use leg::{Leg, LegError, branches_for};
+pub use leg::{Leg, LegError, MAX_REVS, branches_for};
+pub use verify::{Family, Verified};
 
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
@@ -129,8 +131,11 @@ pub struct SolveOptions {
     pub tol_km: f64,
     /// Iteration cap; `None` takes the method's (sn 2000, hl 10000).
     pub max_iterations: Option<usize>,
-    /// Integration settings of every propagation, the verification included.
+    /// Integration settings of the iterations' propagations (the verification chooses its
+    /// own, [`verify::verification_options`]).
     pub propagation: PropagationOptions,
+    /// Count an arc that passes below the leg's minimum radius as converged (`--allow-impact`).
+    pub allow_impact: bool,
 }
 
 impl Default for SolveOptions {
@@ -139,6 +144,7 @@ impl Default for SolveOptions {
             tol_km: 1e-3,
             max_iterations: None,
             propagation: PropagationOptions::default(),
+            allow_impact: false,
         }
     }
 }
@@ -151,6 +157,45 @@ impl SolveOptions {
     }
 }
 
+/// What a solve's verified arc is, as a solution of its leg.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Arrives within the tolerance (miss plus integration error) in the requested family,
+    /// above the leg's minimum radius.
+    Converged,
+    /// The verified miss plus its integration error is not below the tolerance.
+    NotConverged,
+    /// Arrives, but the arc passes below the leg's minimum radius.
+    Impact,
+    /// Arrives, but with another revolution count, branch or direction than the leg's.
+    WrongFamily,
+}
+
+impl fmt::Display for Status {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Status::Converged => "converged",
+            Status::NotConverged => "not converged",
+            Status::Impact => "impact",
+            Status::WrongFamily => "wrong family",
+        })
+    }
+}
+
+/// `x` with 4 significant figures (scientific notation outside 1e-3..1e7), for messages.
+pub fn sig4(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor();
+    if !(-3.0..7.0).contains(&mag) {
+        return format!("{x:.3e}");
+    }
+    let decimals = (3.0 - mag).max(0.0) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// The outcome of one solve, converged or not.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Solution {
@@ -158,7 +203,10 @@ pub struct Solution {
     pub method: Method,
     /// The leg's branch.
     pub branch: Branch,
-    /// Whether the verification miss is below the tolerance.
+    /// What the verified arc is ([`Status`]).
+    pub status: Status,
+    /// `status == Status::Converged`: the accurate verification arrives within the tolerance
+    /// counting its integration error, in the leg's family, above its minimum radius.
     pub converged: bool,
     /// Best iterate: departure velocity, km/s.
     pub v0: Vector3<f64>,
@@ -166,11 +214,19 @@ pub struct Solution {
     pub vf: Vector3<f64>,
     /// |r(tof) - rf| of `v0`'s verification propagation, km (infinite if it failed).
     pub miss_km: f64,
+    /// Bound on the verification propagation's own position error at tof, km (NaN when it
+    /// failed).
+    pub integration_error_km: f64,
+    /// The family (revolutions, branch, direction) the verified arc belongs to.
+    pub reached: Option<Family>,
     /// Iterations made (corrections tried; 0 when the starting velocity already meets the
     /// tolerance).
     pub iterations: usize,
     /// Plain J2 propagations, finite-difference and verification ones included.
     pub propagations: usize,
+    /// Accurate verification propagations among them (one, or more when an iterate that met
+    /// the tolerance in the iteration's propagation did not verified).
+    pub verifications: usize,
     /// Propagations with the STM or the velocity partials.
     pub stm_propagations: usize,
     /// Keplerian Lambert solves.
@@ -179,7 +235,7 @@ pub struct Solution {
     pub seconds: f64,
     /// Smallest radius along `v0`'s verification arc, km.
     pub min_radius_km: f64,
-    /// Whether that arc passes below the body's reference radius.
+    /// Whether that arc passes below the leg's minimum radius ([`Leg::min_radius`]).
     pub impact: bool,
     /// Terminal miss of the current iterate after each iteration, km, starting with the
     /// starting velocity's (so `iterations + 1` entries when every step was propagated).

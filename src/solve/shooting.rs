@@ -29,7 +29,8 @@
 //!   and |rf| (the iterate has left the region of the problem; such arcs are hyperbolic escapes
 //!   or collisions, and going on only burns propagations).
 
-use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use super::verify::{Verified, verification_options, verify};
+use super::{Leg, Method, Solution, SolveError, SolveOptions, Status, sig4};
 use crate::Vector3;
 use crate::dynamics::{
     Propagation, PropagationError, PropagationOptions, State, propagate,
@@ -78,8 +79,19 @@ pub struct Iterate {
     pub deviation: Vector3<f64>,
     /// `|deviation|`, km.
     pub miss_km: f64,
-    /// The options of the plain propagation that produced it; `None` when it came with partials.
-    plain_at: Option<PropagationOptions>,
+    /// The accurate verification of this velocity, when it was verified
+    /// ([`Shooter::evaluate_verified`]); its propagation is then `propagation`.
+    pub verified: Option<Box<Verified>>,
+}
+
+impl Iterate {
+    /// Whether this iterate is verified and arrives within `tol_km` counting its integration
+    /// error.
+    pub fn meets(&self, tol_km: f64) -> bool {
+        self.verified
+            .as_ref()
+            .is_some_and(|v| v.miss_km + v.integration_error_km < tol_km)
+    }
 }
 
 /// Why an iteration ended.
@@ -153,12 +165,16 @@ pub struct Shooter<'a> {
     pub opts: &'a SolveOptions,
     /// Propagation settings inside the iteration (default: `opts.propagation`).
     pub iteration_propagation: PropagationOptions,
+    /// Settings of the accurate verification propagation ([`verification_options`]).
+    pub verification: PropagationOptions,
     /// Plain J2 propagations so far.
     pub propagations: usize,
     /// Propagations with partials so far.
     pub stm_propagations: usize,
     /// Keplerian Lambert solves so far.
     pub kepler_solves: usize,
+    /// Accurate verification propagations so far (also counted in `propagations`).
+    pub verifications: usize,
     /// Iterations so far (the methods advance it).
     pub iterations: usize,
     /// Residual history (the methods record it).
@@ -174,7 +190,9 @@ impl<'a> Shooter<'a> {
             leg,
             opts,
             iteration_propagation: opts.propagation,
+            verification: verification_options(leg, opts.tol_km, &opts.propagation),
             propagations: 0,
+            verifications: 0,
             stm_propagations: 0,
             kepler_solves: 0,
             iterations: 0,
@@ -244,7 +262,13 @@ impl<'a> Shooter<'a> {
     }
 
     fn consider(&mut self, it: &Iterate) {
-        if self.best.as_ref().is_none_or(|b| it.miss_km < b.miss_km) {
+        let better = self.best.as_ref().is_none_or(|b| {
+            if b.meets(self.opts.tol_km) {
+                return false;
+            }
+            it.miss_km < b.miss_km || (it.verified.is_some() && it.v0 == b.v0)
+        });
+        if better {
             self.best = Some(it.clone());
         }
     }
@@ -275,10 +299,52 @@ impl<'a> Shooter<'a> {
             propagation,
             deviation,
             miss_km,
-            plain_at: Some(self.iteration_propagation),
+            verified: None,
         };
         self.consider(&it);
         Ok(it)
+    }
+
+    /// Verifies `v0` accurately ([`verify`], counted as a propagation) and returns it as an
+    /// iterate whose deviation is the accurate one; keeps it if it is the best.
+    pub fn evaluate_verified(&mut self, v0: Vector3<f64>) -> Result<Iterate, Stop> {
+        if !v0.iter().all(|c| c.is_finite()) {
+            return Err(Stop::NonFinite {
+                what: "departure velocity".into(),
+            });
+        }
+        self.propagations += 1;
+        self.verifications += 1;
+        let v = verify(self.leg, &v0, &self.verification).map_err(Stop::Propagation)?;
+        let (deviation, miss_km) = self.deviation(&v.propagation)?;
+        let it = Iterate {
+            v0,
+            propagation: v.propagation.clone(),
+            deviation,
+            miss_km,
+            verified: Some(Box::new(v)),
+        };
+        self.consider(&it);
+        Ok(it)
+    }
+
+    /// For an iterate that meets the tolerance in the iteration's own propagation: verifies
+    /// it (unless it is already verified) and replaces it by the verified iterate. `true` when
+    /// it meets the tolerance verified. When it does not (the iteration's propagation was not
+    /// accurate enough), the rest of the iteration propagates at the verification's settings.
+    pub fn confirm(&mut self, cur: &mut Iterate) -> Result<bool, Stop> {
+        if cur.verified.is_none() {
+            *cur = self.evaluate_verified(cur.v0)?;
+            // The history's entry for this iterate becomes its accurate miss.
+            if let Some(last) = self.history.last_mut() {
+                *last = cur.miss_km;
+            }
+        }
+        let ok = cur.meets(self.opts.tol_km);
+        if !ok {
+            self.iteration_propagation = self.verification;
+        }
+        Ok(ok)
     }
 
     /// Propagates `v0` with the velocity partials (counted) and returns the iterate with
@@ -308,7 +374,7 @@ impl<'a> Shooter<'a> {
             propagation,
             deviation,
             miss_km,
-            plain_at: None,
+            verified: None,
         };
         self.consider(&it);
         Ok((it, h))
@@ -354,7 +420,11 @@ impl<'a> Shooter<'a> {
         let limit_km = DIVERGED_FACTOR * cur.miss_km.max(self.leg.rf.norm());
         loop {
             if cur.miss_km < self.opts.tol_km {
-                return Stop::Converged;
+                match self.confirm(&mut cur) {
+                    Ok(true) => return Stop::Converged,
+                    Ok(false) => {}
+                    Err(stop) => return stop,
+                }
             }
             if self.iterations >= cap {
                 return Stop::CapReached { cap };
@@ -392,8 +462,9 @@ impl<'a> Shooter<'a> {
         }
     }
 
-    /// Verifies the best iterate and builds the solution; `stop` is why the iteration ended.
-    /// `guess_v0` is reported as `v0` (with an infinite miss) when no iterate was propagated.
+    /// Verifies the best iterate (unless it already is) and builds the solution; `stop` is
+    /// why the iteration ended. `guess_v0` is reported as `v0` (with an infinite miss) when no
+    /// iterate was propagated.
     pub fn finish(
         mut self,
         method: Method,
@@ -403,74 +474,97 @@ impl<'a> Shooter<'a> {
     ) -> Solution {
         let tol = self.opts.tol_km;
         let best = self.best.take();
-        let verified: Result<(Vector3<f64>, Propagation), (Vector3<f64>, Stop)> = match best {
-            Some(b) if b.plain_at == Some(self.opts.propagation) => Ok((b.v0, b.propagation)),
+        let verified: Result<(Vector3<f64>, Verified), (Vector3<f64>, Stop)> = match best {
+            Some(Iterate {
+                v0,
+                verified: Some(v),
+                ..
+            }) => Ok((v0, *v)),
             Some(b) => {
                 self.propagations += 1;
-                let s0 = State::new(self.leg.r0, b.v0);
-                propagate(&self.leg.body, &s0, self.leg.tof_s, &self.opts.propagation)
-                    .map(|p| (b.v0, p))
+                self.verifications += 1;
+                verify(self.leg, &b.v0, &self.verification)
+                    .map(|v| (b.v0, v))
                     .map_err(|e| (b.v0, Stop::Propagation(e)))
             }
             None => Err((guess_v0, stop.clone())),
         };
-        let (v0, vf, miss_km, min_radius_km, impact, message) = match verified {
-            Ok((v0, p)) => {
-                let d = p.state.r - self.leg.rf;
-                let miss = d.norm();
-                let miss = if miss.is_finite() {
-                    miss
-                } else {
-                    f64::INFINITY
-                };
-                let message = if miss < tol {
-                    p.impact.then(|| {
-                        format!(
-                            "converged, but the arc passes below the surface of {} (minimum \
-                             radius {} km < R = {} km)",
-                            self.leg.body.name, p.min_radius_km, self.leg.body.radius_km
-                        )
-                    })
-                } else if stop == Stop::Converged {
-                    Some(format!(
-                        "not converged: the iteration met the tolerance, but the verification \
-                         propagation misses by {miss} km (tolerance {tol} km)"
-                    ))
-                } else {
-                    Some(stop.describe(miss, tol))
-                };
-                (v0, p.state.v, miss, p.min_radius_km, p.impact, message)
-            }
-            Err((v0, why)) => (
-                v0,
-                Vector3::from_element(f64::NAN),
-                f64::INFINITY,
-                f64::NAN,
-                false,
-                Some(format!(
-                    "{} (no verified iterate)",
-                    why.describe(f64::INFINITY, tol)
-                )),
-            ),
-        };
-        Solution {
+        let leg = self.leg;
+        let mut sol = Solution {
             method,
-            branch: self.leg.branch,
-            converged: miss_km < tol,
-            v0,
-            vf,
-            miss_km,
+            branch: leg.branch,
+            status: Status::NotConverged,
+            converged: false,
+            v0: guess_v0,
+            vf: Vector3::from_element(f64::NAN),
+            miss_km: f64::INFINITY,
+            integration_error_km: f64::NAN,
+            reached: None,
             iterations: self.iterations,
             propagations: self.propagations,
+            verifications: self.verifications,
             stm_propagations: self.stm_propagations,
             kepler_solves: self.kepler_solves,
-            seconds: self.started.elapsed().as_secs_f64(),
-            min_radius_km,
-            impact,
-            residual_history: self.history,
+            seconds: 0.0,
+            min_radius_km: f64::NAN,
+            impact: false,
+            residual_history: std::mem::take(&mut self.history),
             kepler_v0,
             guess_v0,
-            message,
+            message: None,
+        };
+        match verified {
+            Ok((v0, v)) => {
+                let status = v.status(leg, tol, self.opts.allow_impact);
+                let min_r = v.propagation.min_radius_km;
+                sol.message = match status {
+                    Status::Converged => None,
+                    Status::NotConverged if stop == Stop::Converged => Some(format!(
+                        "not converged: the iteration met the tolerance, but the accurate \
+                         verification misses by {} km (integration error up to {} km; \
+                         tolerance {} km)",
+                        sig4(v.miss_km),
+                        sig4(v.integration_error_km),
+                        sig4(tol)
+                    )),
+                    Status::NotConverged => Some(stop.describe(v.miss_km, tol)),
+                    Status::Impact => Some(format!(
+                        "impact: the arc passes {} km from the centre of {}, below the minimum \
+                         radius {} km (it arrives within {} km of rf)",
+                        sig4(min_r),
+                        leg.body.name,
+                        sig4(leg.min_radius()),
+                        sig4(v.miss_km)
+                    )),
+                    Status::WrongFamily => Some(format!(
+                        "wrong family: the arc arrives (miss {} km) but on {}, not the requested \
+                         {}",
+                        sig4(v.miss_km),
+                        v.family,
+                        leg.family()
+                    )),
+                };
+                sol.status = status;
+                sol.converged = status == Status::Converged;
+                sol.v0 = v0;
+                sol.vf = v.propagation.state.v;
+                sol.miss_km = v.miss_km;
+                sol.integration_error_km = v.integration_error_km;
+                sol.reached = Some(v.family);
+                sol.min_radius_km = min_r;
+                sol.impact = min_r < leg.min_radius();
+            }
+            Err((v0, why)) => {
+                sol.v0 = v0;
+                sol.message = Some(format!(
+                    "{} (no verified iterate)",
+                    why.describe(f64::INFINITY, tol)
+                ));
+            }
         }
+        sol.propagations = self.propagations;
+        sol.verifications = self.verifications;
+        sol.seconds = self.started.elapsed().as_secs_f64();
+        sol
     }
 }

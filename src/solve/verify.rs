@@ -1,0 +1,203 @@
+//! Verification of a solve: what the arc of the returned v0 really does.
+//!
+//! One accurate propagation of [r0, v0] (Sundman-regularised DOP853,
+//! [`crate::dynamics::sundman`], at a tolerance chosen from the leg) gives the miss, a bound
+//! on its own integration error, the arc's minimum radius and the angle it sweeps; from them
+//! the family it reached (revolutions, branch, direction) and the solution's [`Status`].
+//!
+//! Definitions (the README's "what converged means"):
+//! - Revolutions: the angle the verified arc sweeps (summed step by step about the
+//!   instantaneous angular momentum) is compared with the angle the leg's own Keplerian
+//!   solution sweeps ([`crate::kepler::swept_angle_rad`]); both end on rf's direction, so
+//!   they differ by whole turns, and the count reached is N plus that difference rounded.
+//! - Direction: the sign of h_z = (r0 x v0)_z, which J2 conserves (either, for a polar arc).
+//! - Branch (N >= 1): the Keplerian solution of the same N and direction that v0 is closest
+//!   to, as the bench and the reference legs label their truths.
+//! - Impact: the verified arc's minimum radius below the leg's minimum radius (the body's
+//!   radius unless the leg says otherwise).
+
+use super::{Leg, Status};
+use crate::Vector3;
+use crate::dynamics::sundman::propagate_sundman_swept;
+use crate::dynamics::{Propagation, PropagationError, PropagationOptions, State};
+use crate::kepler::{Branch, Direction, solve_lambert_branch, swept_angle_rad};
+use std::f64::consts::TAU;
+use std::fmt;
+
+/// Bound on a Sundman propagation's position error over rel_tol x max(|r0|, |rf|) x (N + 1):
+/// 1.7x the largest ratio (90) measured on the 540 reference legs at 3e-15..1e-12
+/// (`examples/verification_accuracy.rs`, `docs/design/verification.md`).
+pub const SUNDMAN_ERROR_GAIN: f64 = 150.0;
+/// Tightest relative tolerance a verification uses: below it double-precision rounding, not
+/// the tolerance, sets the error (the ratio above rises to 260 at 1e-15).
+pub const TIGHTEST_REL_TOL: f64 = 3e-15;
+/// Loosest relative tolerance a verification uses.
+pub const LOOSEST_REL_TOL: f64 = 1e-12;
+/// The verification aims its integration error at this fraction of the leg's tolerance.
+pub const ERROR_SHARE: f64 = 0.1;
+
+/// |h_z| / |h| at or below which an arc is polar (within 6e-4 deg) and counts as either
+/// direction: a 180-degree leg's polar solution converges with |h_z| / |h| ~ 2e-8 off zero
+/// (`tests/solvers.rs`, the tilted degenerate leg).
+pub const POLAR_HZ: f64 = 1e-5;
+
+/// The (revolutions, branch, direction) family of an arc.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Family {
+    /// Complete revolutions swept.
+    pub revs: u32,
+    /// `Single` for 0 revolutions; `None` when that count has no Keplerian pair to compare
+    /// with.
+    pub branch: Option<Branch>,
+    /// Sense of motion (sign of h_z).
+    pub direction: Direction,
+}
+
+impl fmt::Display for Family {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.branch {
+            Some(b) => write!(f, "N = {} {b} {}", self.revs, self.direction),
+            None => write!(f, "N = {} {}", self.revs, self.direction),
+        }
+    }
+}
+
+/// The verified arc of one departure velocity.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verified {
+    /// The accurate propagation.
+    pub propagation: Propagation,
+    /// |r(tof) - rf|, km.
+    pub miss_km: f64,
+    /// Bound on the propagation's own position error at tof, km.
+    pub integration_error_km: f64,
+    /// The family the arc belongs to.
+    pub family: Family,
+}
+
+impl Verified {
+    /// The status of this arc as a solution of `leg` at tolerance `tol_km`.
+    pub fn status(&self, leg: &Leg, tol_km: f64, allow_impact: bool) -> Status {
+        if !(self.miss_km + self.integration_error_km < tol_km) {
+            Status::NotConverged
+        } else if !allow_impact && self.propagation.min_radius_km < leg.min_radius() {
+            Status::Impact
+        } else if self.family != leg.family() {
+            Status::WrongFamily
+        } else {
+            Status::Converged
+        }
+    }
+}
+
+/// Scale of a propagation's position error on `leg`: the larger radius times the arc's
+/// length in revolutions.
+fn error_scale_km(leg: &Leg) -> f64 {
+    leg.r0.norm().max(leg.rf.norm()) * (leg.revs as f64 + 1.0)
+}
+
+/// The verification's tolerances for `leg` at `tol_km`: the loosest whose error bound is
+/// [`ERROR_SHARE`] of the tolerance, within [`TIGHTEST_REL_TOL`] and [`LOOSEST_REL_TOL`];
+/// `base` gives the step limit.
+pub fn verification_options(
+    leg: &Leg,
+    tol_km: f64,
+    base: &PropagationOptions,
+) -> PropagationOptions {
+    let rel = (ERROR_SHARE * tol_km / (SUNDMAN_ERROR_GAIN * error_scale_km(leg)))
+        .clamp(TIGHTEST_REL_TOL, LOOSEST_REL_TOL);
+    let rel = if rel.is_nan() { TIGHTEST_REL_TOL } else { rel };
+    PropagationOptions {
+        rel_tol: rel,
+        abs_tol: rel,
+        regularized: true,
+        ..*base
+    }
+}
+
+/// The error bound of a verification of `leg` at `opts`, km.
+pub fn error_bound_km(leg: &Leg, opts: &PropagationOptions) -> f64 {
+    SUNDMAN_ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * error_scale_km(leg)
+}
+
+/// Propagates `v0` accurately over `leg` and classifies the arc.
+pub fn verify(
+    leg: &Leg,
+    v0: &Vector3<f64>,
+    opts: &PropagationOptions,
+) -> Result<Verified, PropagationError> {
+    let (p, swept) = propagate_sundman_swept(&leg.body, &State::new(leg.r0, *v0), leg.tof_s, opts)?;
+    let d = p.state.r - leg.rf;
+    let miss_km = if d.norm().is_finite() {
+        d.norm()
+    } else {
+        f64::INFINITY
+    };
+    let family = family_of(leg, v0, swept);
+    Ok(Verified {
+        integration_error_km: error_bound_km(leg, opts),
+        miss_km,
+        family,
+        propagation: p,
+    })
+}
+
+/// The family of the arc from [r0, v0] over `leg` that sweeps `swept_rad` (see the module
+/// documentation).
+pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
+    // A polar arc (h_z ~ 0, which J2 keeps) goes either way.
+    let h = leg.r0.cross(v0);
+    let direction = if h.z.abs() <= POLAR_HZ * h.norm() {
+        leg.direction
+    } else if h.z > 0.0 {
+        Direction::Prograde
+    } else {
+        Direction::Retrograde
+    };
+    let mu = leg.body.mu_km3_s2;
+    let kepler = |revs: u32, branch: Branch| {
+        solve_lambert_branch(
+            mu,
+            &leg.r0,
+            &leg.rf,
+            leg.tof_s,
+            revs,
+            branch,
+            direction,
+            leg.normal.as_ref(),
+        )
+        .ok()
+    };
+    // The angle the requested family's Keplerian solution sweeps (its own direction); when it
+    // has none, whole turns of the transfer angle.
+    let own = kepler(leg.revs, leg.branch);
+    let reference = own
+        .as_ref()
+        .and_then(|k| swept_angle_rad(mu, &leg.r0, &k.v0, leg.tof_s))
+        .unwrap_or(leg.revs as f64 * TAU);
+    let turns = ((swept_rad - reference) / TAU).round();
+    let revs = (leg.revs as f64 + turns).max(0.0) as u32;
+    let branch = if revs == 0 {
+        Some(Branch::Single)
+    } else {
+        let pair = |b: Branch| match &own {
+            Some(k) if revs == leg.revs && b == leg.branch => Some(k.clone()),
+            _ => kepler(revs, b),
+        };
+        let left = pair(Branch::Left);
+        let right = pair(Branch::Right);
+        match (left, right) {
+            (Some(l), Some(r)) => Some(if (v0 - l.v0).norm() <= (v0 - r.v0).norm() {
+                Branch::Left
+            } else {
+                Branch::Right
+            }),
+            _ => None,
+        }
+    };
+    Family {
+        revs,
+        branch,
+        direction,
+    }
+}
