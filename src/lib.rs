@@ -24,6 +24,9 @@ pub mod kepler;
 pub mod learn;
 /// User directories for models and scenarios.
 pub mod paths;
+/// An independent extended-precision J2 propagator (double-double Gragg–Bulirsch–Stoer),
+/// sharing no code with [`dynamics`]: the truth the bench and the tests check against.
+pub mod reference;
 /// Seeded, reproducible random numbers.
 pub mod rng;
 /// Scenario files: tours of legs between positions, orbits and moons; load, check, solve, save.

@@ -2,10 +2,11 @@
 //! v0 reaching rf), the statistics of a small run, and the command's JSON and CSV files.
 
 use j2lambert::Body;
-use j2lambert::bench::{self, Config, draw_cases, parse_revs};
+use j2lambert::bench::{self, BranchKind, Config, draw_cases, parse_revs};
 use j2lambert::cli::thread_pool;
 use j2lambert::dynamics::{PropagationOptions, State, propagate};
 use j2lambert::learn::ranges::SampleRanges;
+use j2lambert::solve::verify::verification_options;
 use j2lambert::solve::{Method, SolveOptions};
 use std::process::Command;
 
@@ -60,15 +61,12 @@ fn cases_are_deterministic_and_known_solutions() {
             periods > n as f64 && periods < n as f64 + 1.0,
             "tof/T = {periods} for N = {n}"
         );
-        let end = propagate(
-            &body,
-            &State::new(c.leg.r0, c.v0_true),
-            c.leg.tof_s,
-            &PropagationOptions::default(),
-        )
-        .unwrap();
+        // rf is the reference integrator's arrival: the production propagator at the
+        // verification's settings agrees to well under its bound.
+        let opts = verification_options(&c.leg, 1e-3, &PropagationOptions::default());
+        let end = propagate(&body, &State::new(c.leg.r0, c.v0_true), c.leg.tof_s, &opts).unwrap();
         let miss = (end.state.r - c.leg.rf).norm();
-        assert!(miss < 1e-6, "miss {miss} km");
+        assert!(miss < 1e-4, "miss {miss} km");
         assert!(c.leg.validate().is_ok());
         let hz = c.leg.r0.cross(&c.v0_true).z;
         assert_eq!(
@@ -91,25 +89,38 @@ fn a_small_run_gives_a_row_per_method_and_n() {
         methods: vec![Method::Sn, Method::Hl],
         seed: 5,
         solve: SolveOptions::default(),
+        variants: bench::Variants::All,
     };
     let ticks = std::sync::atomic::AtomicUsize::new(0);
     let rows = bench::run(&config, None, &|| {
         ticks.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     });
     assert_eq!(ticks.into_inner(), 6);
-    assert_eq!(rows.len(), 4);
-    let keys: Vec<(u32, Method)> = rows.iter().map(|r| (r.revs, r.method)).collect();
+    // N = 0 has one branch; N = 2 its truth branch and the other one.
+    assert_eq!(rows.len(), 6);
+    let keys: Vec<(u32, BranchKind, Method)> = rows
+        .iter()
+        .map(|r| (r.revs, r.branch_kind, r.method))
+        .collect();
+    use bench::BranchKind::{Other, Truth};
     assert_eq!(
         keys,
         vec![
-            (0, Method::Sn),
-            (0, Method::Hl),
-            (2, Method::Sn),
-            (2, Method::Hl)
+            (0, Truth, Method::Sn),
+            (0, Truth, Method::Hl),
+            (2, Truth, Method::Sn),
+            (2, Truth, Method::Hl),
+            (2, Other, Method::Sn),
+            (2, Other, Method::Hl)
         ]
     );
     for r in &rows {
         assert_eq!(r.cases, 3);
+        assert_eq!(r.known_solution_ratio.is_some(), r.branch_kind == Truth);
+        if let Some(k) = r.known_solution_ratio {
+            assert!(k <= r.convergence_ratio);
+        }
+        assert!(r.convergence_ratio + r.impact_ratio + r.wrong_family_ratio <= 1.0 + 1e-12);
         assert!((0.0..=1.0).contains(&r.convergence_ratio));
         assert!(r.median_propagation_equivalents > 0.0);
         assert!(r.mean_propagation_equivalents > 0.0);
@@ -203,12 +214,18 @@ fn cli_writes_json_and_csv() {
     assert_eq!(j["paper"]["sn_seconds_0rev"].as_f64(), Some(0.051));
     assert_eq!(j["paper"]["hl_seconds_0rev"].as_f64(), Some(0.329));
     let rows = j["rows"].as_array().unwrap();
-    assert_eq!(rows.len(), 4);
+    // N = 0: truth; N = 1: truth and the other branch; two methods each.
+    assert_eq!(rows.len(), 6);
     let keys = [
         "method",
         "revs",
+        "branch_kind",
         "cases",
         "convergence_ratio",
+        "known_solution_ratio",
+        "impact_ratio",
+        "wrong_family_ratio",
+        "impact_time_share",
         "mean_iterations",
         "mean_propagations",
         "mean_seconds",
@@ -235,7 +252,7 @@ fn cli_writes_json_and_csv() {
     let lines: Vec<&str> = csv.lines().collect();
     assert_eq!(lines.len(), 1 + rows.len());
     assert_eq!(lines[0].split(',').collect::<Vec<_>>(), keys);
-    assert!(lines[1].starts_with("sn,0,2,"));
+    assert!(lines[1].starts_with("sn,0,truth,2,"));
     assert!(lines.iter().all(|l| l.split(',').count() == keys.len()));
     // No temporary files left beside the outputs.
     let names: Vec<String> = std::fs::read_dir(&dir)

@@ -1,9 +1,8 @@
-//! The independent double-double reference integrator (`tests/support/reference.rs`): exact
+//! The independent double-double reference integrator (`src/reference.rs`): exact
 //! against analytic two-body motion, and against the heyoka-propagated J2 legs of
 //! `tests/data/reference_legs.jsonl`.
 
-#[path = "support/reference.rs"]
-mod reference;
+use j2lambert::reference;
 
 use reference::{kepler_reference, propagate_reference};
 use serde_json::Value;

@@ -2,8 +2,7 @@
 //! re-propagated to its target; saving round-trips and is atomic; bad input gets errors that
 //! name the file position, leg and field, and never stops the other legs.
 
-#[path = "support/reference.rs"]
-mod reference;
+use j2lambert::reference;
 
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::scenario::moons::builtin_moons;
@@ -43,7 +42,7 @@ fn leg_issue(plan: &Plan, k: usize) -> &Issue {
 }
 
 /// Re-propagates a solution and returns its miss, km.
-/// The miss of v0 by the independent reference integrator (`tests/support/reference.rs`).
+/// The miss of v0 by the independent reference integrator (`src/reference.rs`).
 fn repropagate_miss(leg: &j2lambert::solve::Leg, v0: &j2lambert::Vector3<f64>) -> f64 {
     let b = &leg.body;
     let arc = reference::propagate_reference(

@@ -189,8 +189,13 @@ fn with_fake_results(app: &mut App) {
             Method::ALL.iter().enumerate().map(move |(k, &m)| Row {
                 method: m,
                 revs: n,
+                branch_kind: j2lambert::bench::BranchKind::Truth,
                 cases: 3,
                 convergence_ratio: 1.0,
+                known_solution_ratio: Some(1.0),
+                impact_ratio: 0.0,
+                wrong_family_ratio: 0.0,
+                impact_time_share: 0.0,
                 mean_iterations: [3.0, 4.0, 4.5, 3.0][k] + 0.1 * n as f64 * k as f64,
                 mean_propagations: 10.0,
                 mean_seconds: [1.0, 2.4, 2.9, 1.2][k] * 1e-4 * (1.0 + n as f64),

@@ -31,7 +31,7 @@ use crate::learn::igg::GuessModel;
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::{direction_of, draw_orbit};
 use crate::rng::Rng;
-use crate::solve::{Leg, Method, Solution, SolveOptions, branches_for, solve_with_model};
+use crate::solve::{Leg, Method, Solution, SolveOptions, Status, branches_for, solve_with_model};
 use std::time::Instant;
 
 /// The default seed of `j2lambert bench` (different from the training seeds).
@@ -56,14 +56,50 @@ pub struct Case {
 /// `rng` (redrawing as the module documentation says). The tof range of `ranges` is not
 /// used: tof is uniform in (N T, (N + 1) T).
 pub fn draw_case(rng: &mut Rng, body: &Body, ranges: &SampleRanges, revs: u32) -> Case {
+    draw_case_with(rng, body, ranges, revs, Truth::Production)
+}
+
+/// Which propagator gives a case's rf from its drawn orbit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Truth {
+    /// DOP853 at the default 1e-12 (fast; off by up to metres after 10 revolutions): the
+    /// tests' legs and the Monte Carlo sequence.
+    Production,
+    /// The independent extended-precision integrator ([`crate::reference`]): the per-N bench,
+    /// whose known solutions must not come from the propagator under test.
+    Reference,
+}
+
+/// [`draw_case`] with rf from `truth`.
+pub fn draw_case_with(
+    rng: &mut Rng,
+    body: &Body,
+    ranges: &SampleRanges,
+    revs: u32,
+    truth: Truth,
+) -> Case {
     let opts = PropagationOptions::default();
     loop {
         let (s0, period_s) = draw_orbit(body, ranges, rng);
         let tof_s = (revs as f64 + rng.open01()) * period_s;
-        let Ok(p) = propagate(body, &s0, tof_s, &opts) else {
-            continue;
+        let rf = match truth {
+            Truth::Production => match propagate(body, &s0, tof_s, &opts) {
+                Ok(p) => p.state.r,
+                Err(_) => continue,
+            },
+            Truth::Reference => Vector3::from(
+                crate::reference::propagate_reference(
+                    body.mu_km3_s2,
+                    body.radius_km,
+                    body.j2,
+                    s0.r.into(),
+                    s0.v.into(),
+                    tof_s,
+                )
+                .r,
+            ),
         };
-        let (r0, v0, rf) = (s0.r, s0.v, p.state.r);
+        let (r0, v0) = (s0.r, s0.v);
         let direction = direction_of(&s0);
         let best = (revs.saturating_sub(1)..=revs + 1)
             .flat_map(|n| branches_for(n).iter().map(move |&b| (n, b)))
@@ -115,13 +151,15 @@ pub fn case_index(revs: u32, k: usize) -> u64 {
     ((revs as u64) << 32) | k as u64
 }
 
-/// Case `k` of revolution count `revs` of the run seeded with `seed`.
+/// Case `k` of revolution count `revs` of the run seeded with `seed`, its rf from the
+/// reference integrator.
 pub fn case_at(body: &Body, ranges: &SampleRanges, revs: u32, seed: u64, k: usize) -> Case {
-    draw_case(
+    draw_case_with(
         &mut Rng::stream(seed, case_index(revs, k)),
         body,
         ranges,
         revs,
+        Truth::Reference,
     )
 }
 
@@ -203,10 +241,36 @@ pub struct Outcome {
     pub v0_error_km_s: f64,
     /// Whether the returned v0's arc passes below the body's reference radius.
     pub impact: bool,
+    /// Which branch of the case this solve was of.
+    pub kind: BranchKind,
+    /// The solution's status (`NotConverged` when the solve could not start).
+    pub status: Status,
 }
 
+/// A case's branch: the one its known solution is on, or the other of its N (which a user
+/// who asks for both branches also gets solved, with no known solution to compare).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BranchKind {
+    Truth,
+    Other,
+}
+
+/// Which variants of each case the bench solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Variants {
+    /// Every variant a user gets: both branches for N >= 1 (the default).
+    #[default]
+    All,
+    /// Only the branch of the known solution (the paper's protocol).
+    Truth,
+}
+
+/// A converged solution within this of the known v0 found the case's own solution, km/s.
+pub const KNOWN_V0_KM_S: f64 = 1e-5;
+
 impl Outcome {
-    fn from_solution(s: &Solution, v0_true: &Vector3<f64>) -> Outcome {
+    fn from_solution(s: &Solution, v0_true: &Vector3<f64>, kind: BranchKind) -> Outcome {
         Outcome {
             method: s.method,
             converged: s.converged,
@@ -216,6 +280,8 @@ impl Outcome {
             miss_km: s.miss_km,
             v0_error_km_s: (s.v0 - v0_true).norm(),
             impact: s.impact,
+            kind,
+            status: s.status,
         }
     }
 }
@@ -237,6 +303,18 @@ pub fn run_case(
     opts: &SolveOptions,
     model: Option<&GuessModel>,
 ) -> CaseResult {
+    run_case_variants(case, methods, opts, model, Variants::Truth)
+}
+
+/// [`run_case`] over `variants`: with [`Variants::All`], each method also solves the other
+/// branch of an N >= 1 case, right after the truth branch.
+pub fn run_case_variants(
+    case: &Case,
+    methods: &[Method],
+    opts: &SolveOptions,
+    model: Option<&GuessModel>,
+    variants: Variants,
+) -> CaseResult {
     let s0 = State::new(case.leg.r0, case.v0_true);
     let popts = PropagationOptions::default();
     let mut propagation_seconds = f64::INFINITY;
@@ -247,12 +325,25 @@ pub fn run_case(
         std::hint::black_box(&p);
         propagation_seconds = propagation_seconds.min(dt);
     }
+    let mut legs = vec![(case.leg.clone(), BranchKind::Truth)];
+    if variants == Variants::All {
+        for &b in branches_for(case.leg.revs) {
+            if b != case.leg.branch {
+                let other = Leg {
+                    branch: b,
+                    ..case.leg.clone()
+                };
+                legs.push((other, BranchKind::Other));
+            }
+        }
+    }
     let outcomes = methods
         .iter()
-        .map(|&m| {
+        .flat_map(|&m| legs.iter().map(move |(leg, kind)| (m, leg, *kind)))
+        .map(|(m, leg, kind)| {
             let t = Instant::now();
-            match solve_with_model(&case.leg, m, opts, model) {
-                Ok(s) => Outcome::from_solution(&s, &case.v0_true),
+            match solve_with_model(leg, m, opts, model) {
+                Ok(s) => Outcome::from_solution(&s, &case.v0_true, kind),
                 Err(_) => Outcome {
                     method: m,
                     converged: false,
@@ -262,6 +353,8 @@ pub fn run_case(
                     miss_km: f64::INFINITY,
                     v0_error_km_s: f64::INFINITY,
                     impact: false,
+                    kind,
+                    status: Status::NotConverged,
                 },
             }
         })
@@ -273,14 +366,25 @@ pub fn run_case(
     }
 }
 
-/// Statistics of one method at one revolution count (the `bench --json` row contract).
-/// Ratios are `None` when the reference method was not run.
+/// Statistics of one method at one revolution count and branch kind (the `bench --json` row
+/// contract). Ratios are `None` when the reference method was not run.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct Row {
     pub method: Method,
     pub revs: u32,
+    /// `truth` (the known solution's branch) or `other`.
+    pub branch_kind: BranchKind,
     pub cases: usize,
+    /// Converged (verified, in the family, above the surface) / cases.
     pub convergence_ratio: f64,
+    /// Converged within [`KNOWN_V0_KM_S`] of the known v0 / cases (`truth` rows only).
+    pub known_solution_ratio: Option<f64>,
+    /// Solves that ended as impacts (status `impact`) / cases.
+    pub impact_ratio: f64,
+    /// Solves that arrived on another family (status `wrong_family`) / cases.
+    pub wrong_family_ratio: f64,
+    /// Share of the row's solve time spent on solves that ended as impacts.
+    pub impact_time_share: f64,
     pub mean_iterations: f64,
     pub mean_propagations: f64,
     pub mean_seconds: f64,
@@ -332,60 +436,79 @@ pub fn summarize(results: &[CaseResult], revs: &[u32], methods: &[Method]) -> Ve
     let mut rows = Vec::new();
     for &n in revs {
         let at_n: Vec<&CaseResult> = results.iter().filter(|r| r.revs == n).collect();
-        let first = rows.len();
-        for &m in methods {
-            let mut secs = Vec::new();
-            let mut iters = Vec::new();
-            let mut props = Vec::new();
-            let mut pe = Vec::new();
-            let mut converged = 0usize;
-            for r in &at_n {
-                for o in r.outcomes.iter().filter(|o| o.method == m) {
-                    secs.push(o.seconds);
-                    iters.push(o.iterations as f64);
-                    props.push(o.propagations as f64);
-                    pe.push(o.seconds / r.propagation_seconds);
-                    converged += o.converged as usize;
+        for kind in [BranchKind::Truth, BranchKind::Other] {
+            let first = rows.len();
+            for &m in methods {
+                let mut secs = Vec::new();
+                let mut iters = Vec::new();
+                let mut props = Vec::new();
+                let mut pe = Vec::new();
+                let mut converged = 0usize;
+                let (mut known, mut impacts, mut families) = (0usize, 0usize, 0usize);
+                let mut impact_secs = 0.0;
+                for r in &at_n {
+                    for o in r
+                        .outcomes
+                        .iter()
+                        .filter(|o| o.method == m && o.kind == kind)
+                    {
+                        secs.push(o.seconds);
+                        iters.push(o.iterations as f64);
+                        props.push(o.propagations as f64);
+                        pe.push(o.seconds / r.propagation_seconds);
+                        converged += o.converged as usize;
+                        known += (o.converged && o.v0_error_km_s < KNOWN_V0_KM_S) as usize;
+                        if o.status == Status::Impact {
+                            impacts += 1;
+                            impact_secs += o.seconds;
+                        }
+                        families += (o.status == Status::WrongFamily) as usize;
+                    }
                 }
+                let cases = secs.len();
+                if cases == 0 {
+                    continue;
+                }
+                let ratio = |k: usize| k as f64 / cases as f64;
+                let mean_seconds = mean(&secs);
+                let mean_iterations = mean(&iters);
+                rows.push(Row {
+                    method: m,
+                    revs: n,
+                    branch_kind: kind,
+                    cases,
+                    convergence_ratio: ratio(converged),
+                    known_solution_ratio: (kind == BranchKind::Truth).then(|| ratio(known)),
+                    impact_ratio: ratio(impacts),
+                    wrong_family_ratio: ratio(families),
+                    impact_time_share: impact_secs / secs.iter().sum::<f64>(),
+                    mean_iterations,
+                    mean_propagations: mean(&props),
+                    mean_seconds,
+                    median_seconds: median(&secs),
+                    p95_seconds: percentile(&secs, 95.0),
+                    seconds_per_iteration: if mean_iterations > 0.0 {
+                        mean_seconds / mean_iterations
+                    } else {
+                        f64::NAN
+                    },
+                    median_propagation_equivalents: median(&pe),
+                    mean_propagation_equivalents: mean(&pe),
+                    time_over_sn: None,
+                    time_over_hl: None,
+                });
             }
-            let cases = secs.len();
-            let mean_seconds = mean(&secs);
-            let mean_iterations = mean(&iters);
-            rows.push(Row {
-                method: m,
-                revs: n,
-                cases,
-                convergence_ratio: if cases == 0 {
-                    f64::NAN
-                } else {
-                    converged as f64 / cases as f64
-                },
-                mean_iterations,
-                mean_propagations: mean(&props),
-                mean_seconds,
-                median_seconds: median(&secs),
-                p95_seconds: percentile(&secs, 95.0),
-                seconds_per_iteration: if mean_iterations > 0.0 {
-                    mean_seconds / mean_iterations
-                } else {
-                    f64::NAN
-                },
-                median_propagation_equivalents: median(&pe),
-                mean_propagation_equivalents: mean(&pe),
-                time_over_sn: None,
-                time_over_hl: None,
-            });
-        }
-        let reference = |m: Method| {
-            rows[first..]
-                .iter()
-                .find(|r| r.method == m)
-                .map(|r| r.mean_seconds)
-        };
-        let (sn, hl) = (reference(Method::Sn), reference(Method::Hl));
-        for r in &mut rows[first..] {
-            r.time_over_sn = sn.map(|t| r.mean_seconds / t);
-            r.time_over_hl = hl.map(|t| r.mean_seconds / t);
+            let reference = |m: Method| {
+                rows[first..]
+                    .iter()
+                    .find(|r| r.method == m)
+                    .map(|r| r.mean_seconds)
+            };
+            let (sn, hl) = (reference(Method::Sn), reference(Method::Hl));
+            for r in &mut rows[first..] {
+                r.time_over_sn = sn.map(|t| r.mean_seconds / t);
+                r.time_over_hl = hl.map(|t| r.mean_seconds / t);
+            }
         }
     }
     rows
@@ -402,6 +525,8 @@ pub struct Config {
     pub methods: Vec<Method>,
     pub seed: u64,
     pub solve: SolveOptions,
+    /// Both branches (the default) or the known solution's only.
+    pub variants: Variants,
 }
 
 /// Draws the cases and runs every method on each, in parallel over cases in the current rayon
@@ -417,7 +542,13 @@ pub fn run(config: &Config, model: Option<&GuessModel>, tick: &(dyn Fn() + Sync)
         .into_par_iter()
         .map(|(n, k)| {
             let case = case_at(&config.body, &config.ranges, n, config.seed, k);
-            let r = run_case(&case, &config.methods, &config.solve, model);
+            let r = run_case_variants(
+                &case,
+                &config.methods,
+                &config.solve,
+                model,
+                config.variants,
+            );
             tick();
             r
         })

@@ -48,6 +48,9 @@ pub struct Args {
     /// Worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Count arcs through the body (below a line's minimum radius) as converged.
+    #[arg(long)]
+    pub allow_impact: bool,
     #[command(flatten)]
     pub models: super::models::ModelArgs,
 }
@@ -225,6 +228,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let opts = SolveOptions {
         tol_km: args.tol_km,
         max_iterations: args.max_iterations,
+        allow_impact: args.allow_impact,
         ..SolveOptions::default()
     };
     let pool = rayon::ThreadPoolBuilder::new()

@@ -37,6 +37,10 @@ pub struct Args {
     /// Threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Which variants of each case to solve: all (both branches for N >= 1, what a user gets)
+    /// or truth (the known solution's branch only, the paper's protocol).
+    #[arg(long, default_value = "all", value_parser = variants)]
+    pub variants: bench::Variants,
     /// Also write the rows, the machine and the paper's numbers as JSON to this file.
     #[arg(long)]
     pub json: Option<PathBuf>,
@@ -68,6 +72,14 @@ fn revs(s: &str) -> Result<Revs, String> {
 /// A parsed `--monte-carlo` list of leg counts.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Counts(pub Vec<usize>);
+
+fn variants(s: &str) -> Result<bench::Variants, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "all" => Ok(bench::Variants::All),
+        "truth" => Ok(bench::Variants::Truth),
+        _ => Err(format!("expected all or truth, got '{s}'")),
+    }
+}
 
 fn counts(s: &str) -> Result<Counts, String> {
     let list: Result<Vec<usize>, String> = s
@@ -162,8 +174,13 @@ pub fn report_json(rows: &[Row]) -> serde_json::Value {
 pub const CSV_COLUMNS: &[&str] = &[
     "method",
     "revs",
+    "branch_kind",
     "cases",
     "convergence_ratio",
+    "known_solution_ratio",
+    "impact_ratio",
+    "wrong_family_ratio",
+    "impact_time_share",
     "mean_iterations",
     "mean_propagations",
     "mean_seconds",
@@ -258,11 +275,15 @@ fn fmt_sci(x: f64, width: usize) -> String {
 /// The aligned table of rows.
 pub fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:>3} {:<6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8}\n",
+        "{:>3} {:<6} {:<5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8}\n",
         "N",
         "method",
+        "kind",
         "cases",
         "conv",
+        "known",
+        "impact",
+        "family",
         "iter",
         "props",
         "mean s",
@@ -276,11 +297,18 @@ pub fn table(rows: &[Row]) -> String {
     );
     for r in rows {
         s += &format!(
-            "{:>3} {:<6} {:>6} {} {}\n",
+            "{:>3} {:<6} {:<5} {:>6} {} {} {} {} {}\n",
             r.revs,
             r.method.to_string(),
+            match r.branch_kind {
+                bench::BranchKind::Truth => "truth",
+                bench::BranchKind::Other => "other",
+            },
             r.cases,
             fmt_num(r.convergence_ratio, 6, 3),
+            fmt_num(r.known_solution_ratio.unwrap_or(f64::NAN), 6, 3),
+            fmt_num(r.impact_ratio, 6, 3),
+            fmt_num(r.wrong_family_ratio, 6, 3),
             row_stats(r),
         );
     }
@@ -354,6 +382,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         methods: args.methods.0.clone(),
         seed: args.seed,
         solve: SolveOptions::default(),
+        variants: args.variants,
     };
     let total = (config.revs.len() * config.cases_per_rev) as u64;
     let pb = super::progress::bar(total, "bench");

@@ -49,7 +49,7 @@
 use super::guess::{corrected_start, usable_model, with_note};
 use super::plane_search::plane_starts;
 use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop, loosened};
-use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use super::{Leg, Method, Solution, SolveError, SolveOptions, Status};
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::learn::igg::GuessModel;
@@ -151,6 +151,7 @@ pub fn solve(
     };
     let (stop, fallback) = match vt {
         Ok(stop) => (stop, None),
+        Err(_) if sh.impact.is_some() => (sh.impact.clone().unwrap_or(Stop::Singular), None),
         // With a normal the leg names its plane (an exactly 180/360-degree leg needs one):
         // searching other planes would solve another leg.
         Err(why)
@@ -160,14 +161,20 @@ pub fn solve(
         {
             match plane_newton(&mut sh, cap) {
                 Some(note) => (Stop::Converged, Some(format!("{why}: {note}"))),
-                None => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
+                None => match sh.impact.clone() {
+                    Some(stop) => (stop, Some(why)),
+                    None => {
+                        broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why)
+                    }
+                },
             }
         }
         Err(why) => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
     };
     let mut sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
     sol.message = with_note(sol.message, fallback);
-    if !sol.converged {
+    // An impact is the answer, not a failure to fall back from.
+    if !sol.converged && sol.status != Status::Impact {
         return Ok(fall_back_to_hl(leg, opts, sol));
     }
     Ok(sol)
@@ -184,6 +191,9 @@ fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<String> {
             break;
         }
         let run_cap = (sh.iterations + PLANE_NEWTON_CAP).min(cap);
+        if sh.impact.is_some() {
+            break;
+        }
         if sh.newton(start.v0, Jacobian::VelocityPartials, run_cap) == Stop::Converged {
             return Some(format!(
                 "searched the transfer plane ({} planes with no out-of-plane miss): Newton \
@@ -422,12 +432,16 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
                 it
             }
         };
-        if it.miss_km < tol_km {
-            if it.verified.is_some() {
-                return Ok(Stop::Converged);
+        match it.settled(tol_km) {
+            Some(true) => return Ok(Stop::Converged),
+            // Verified, but the miss is still above what the bound leaves: step on from the
+            // accurate deviation.
+            Some(false) => {}
+            None if it.miss_km < tol_km => {
+                expected = 0.0;
+                continue;
             }
-            expected = 0.0;
-            continue;
+            None => {}
         }
         if sh.iterations >= cap {
             return Ok(Stop::CapReached { cap });
@@ -485,11 +499,13 @@ fn broyden(
     sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
     let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
         Ok(x) => x,
+        Err(stop @ Stop::Impact { .. }) => return (stop, None),
         Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", &restarts),
     };
     if first.miss_km < 0.3 * first_expected_km {
         match remeasure(sh, &first, scale) {
             Ok(it) => first = it,
+            Err(stop @ Stop::Impact { .. }) => return (stop, None),
             Err(_) => {
                 return fall_back(sh, v_start, cap, "the first propagation failed", &restarts);
             }
@@ -502,7 +518,7 @@ fn broyden(
     let mut stalls = 0;
     let mut expected;
     loop {
-        if cur.miss_km < tol_km && cur.verified.is_some() {
+        if cur.settled(tol_km) == Some(true) {
             return (Stop::Converged, None);
         }
         if sh.iterations >= cap {
@@ -511,7 +527,7 @@ fn broyden(
         if sh.iterations >= BROYDEN_CAP.min(cap) {
             return fall_back(sh, cur.v0, cap, "Broyden iteration cap", &restarts);
         }
-        let mut v = if cur.miss_km < tol_km {
+        let mut v = if cur.miss_km < tol_km && cur.verified.is_none() {
             // Met the tolerance at a loose propagation: verify at the leg's tolerance.
             sh.iteration_propagation = full;
             expected = 0.0;
@@ -565,6 +581,7 @@ fn broyden(
             });
             match measured {
                 Ok(it) => break it,
+                Err(stop @ Stop::Impact { .. }) => return (stop, None),
                 // A failed trial (e.g. an arc through the centre): back off towards cur.
                 Err(stop) if stalls >= MAX_STALLS => return (stop, None),
                 Err(_) => {
@@ -618,6 +635,9 @@ fn fall_back(
     why: &str,
     restarts: &Restarts,
 ) -> (Stop, Option<String>) {
+    if let Some(stop) = sh.impact.clone() {
+        return (stop, None);
+    }
     sh.iteration_propagation = sh.opts.propagation;
     let after = sh.iterations;
     // On ordinary legs the exact Jacobian costs ~1.8 propagations per iteration against
@@ -635,7 +655,11 @@ fn fall_back(
     ];
     for (start, name) in starts {
         let Some(start) = start else { continue };
-        if stop == Stop::Converged || start == from || sh.iterations >= cap {
+        if stop == Stop::Converged
+            || matches!(stop, Stop::Impact { .. })
+            || start == from
+            || sh.iterations >= cap
+        {
             break;
         }
         stop = sh.newton(start, jacobian, run_cap(sh));

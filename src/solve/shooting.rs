@@ -43,6 +43,12 @@ use std::time::Instant;
 /// Forward-difference step of the Jacobian, km/s (Yang et al. 2022, Sec. II.B).
 pub const FD_STEP_KM_S: f64 = 1e-6;
 
+/// An iterate whose arc dips below the leg's minimum radius by more than this many times its
+/// miss ends the solve as an impact: the arc's lowest point moves by about as much as its end
+/// on the way to the solution (at 1 times, one reference leg, Mars N = 7, was given up 1702 km
+/// from rf with a 1728 km dip, though its solution clears the surface).
+pub const IMPACT_MARGIN: f64 = 4.0;
+
 /// The Newton loop stops as diverged when the miss exceeds this many times the larger of the
 /// starting miss and |rf|.
 pub const DIVERGED_FACTOR: f64 = 100.0;
@@ -92,6 +98,15 @@ impl Iterate {
             .as_ref()
             .is_some_and(|v| v.miss_km + v.integration_error_km < tol_km)
     }
+
+    /// Whether iterating on from this iterate is over: `None` when it is not verified, `true`
+    /// when it meets the tolerance or its integration error bound alone takes half of it or
+    /// more (more iterations cannot shrink the bound), `false` when a further step may still
+    /// bring the miss down to what the bound leaves.
+    pub fn settled(&self, tol_km: f64) -> Option<bool> {
+        let v = self.verified.as_ref()?;
+        Some(self.meets(tol_km) || v.integration_error_km >= 0.5 * tol_km)
+    }
 }
 
 /// Why an iteration ended.
@@ -111,6 +126,13 @@ pub enum Stop {
     Propagation(PropagationError),
     /// A method-specific reason, already worded.
     Other(String),
+    /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
+    /// radius) passes below that radius: the solution this iteration heads for is an impact.
+    Impact {
+        min_radius_km: f64,
+        limit_km: f64,
+        miss_km: f64,
+    },
 }
 
 impl Stop {
@@ -125,6 +147,12 @@ impl Stop {
             Stop::Singular => "a singular Jacobian".into(),
             Stop::Propagation(e) => format!("a failed propagation ({e})"),
             Stop::Other(s) => s.clone(),
+            Stop::Impact { min_radius_km, .. } => {
+                format!(
+                    "an arc through the body (minimum radius {} km)",
+                    sig4(*min_radius_km)
+                )
+            }
         }
     }
 
@@ -152,6 +180,17 @@ impl Stop {
                 format!("not converged: {e}; best miss {best_miss_km} km")
             }
             Stop::Other(s) => format!("not converged: {s}; best miss {best_miss_km} km"),
+            Stop::Impact {
+                min_radius_km,
+                limit_km,
+                miss_km,
+            } => format!(
+                "impact: an iterate {} km from rf passes {} km from the centre, below the \
+                 minimum radius {} km: the solution it heads for goes through the body",
+                sig4(*miss_km),
+                sig4(*min_radius_km),
+                sig4(*limit_km)
+            ),
         }
     }
 }
@@ -179,6 +218,9 @@ pub struct Shooter<'a> {
     pub iterations: usize,
     /// Residual history (the methods record it).
     pub history: Vec<f64>,
+    /// Set when an iterate showed that the solution goes through the body ([`Stop::Impact`]):
+    /// the methods end there instead of trying their fallbacks.
+    pub impact: Option<Stop>,
     best: Option<Iterate>,
     started: Instant,
 }
@@ -197,6 +239,7 @@ impl<'a> Shooter<'a> {
             kepler_solves: 0,
             iterations: 0,
             history: Vec::new(),
+            impact: None,
             best: None,
             started: Instant::now(),
         }
@@ -261,6 +304,23 @@ impl<'a> Shooter<'a> {
         Ok((d, d.norm()))
     }
 
+    /// Whether `it` shows a clear impact: its arc dips below the leg's minimum radius by more
+    /// than [`IMPACT_MARGIN`] times its miss. Records it.
+    fn impact_in(&mut self, it: &Iterate) -> Result<(), Stop> {
+        let min_r = it.propagation.min_radius_km;
+        let below = min_r + IMPACT_MARGIN * it.miss_km < self.leg.min_radius();
+        if self.opts.allow_impact || !below {
+            return Ok(());
+        }
+        let stop = Stop::Impact {
+            min_radius_km: min_r,
+            limit_km: self.leg.min_radius(),
+            miss_km: it.miss_km,
+        };
+        self.impact = Some(stop.clone());
+        Err(stop)
+    }
+
     fn consider(&mut self, it: &Iterate) {
         let better = self.best.as_ref().is_none_or(|b| {
             if b.meets(self.opts.tol_km) {
@@ -302,6 +362,7 @@ impl<'a> Shooter<'a> {
             verified: None,
         };
         self.consider(&it);
+        self.impact_in(&it)?;
         Ok(it)
     }
 
@@ -325,13 +386,15 @@ impl<'a> Shooter<'a> {
             verified: Some(Box::new(v)),
         };
         self.consider(&it);
+        self.impact_in(&it)?;
         Ok(it)
     }
 
     /// For an iterate that meets the tolerance in the iteration's own propagation: verifies
     /// it (unless it is already verified) and replaces it by the verified iterate. `true` when
-    /// it meets the tolerance verified. When it does not (the iteration's propagation was not
-    /// accurate enough), the rest of the iteration propagates at the verification's settings.
+    /// that ends the iteration ([`Iterate::settled`]). When it does not (the iteration's
+    /// propagation was not accurate enough), the rest of the iteration propagates at the
+    /// verification's settings.
     pub fn confirm(&mut self, cur: &mut Iterate) -> Result<bool, Stop> {
         if cur.verified.is_none() {
             *cur = self.evaluate_verified(cur.v0)?;
@@ -340,7 +403,7 @@ impl<'a> Shooter<'a> {
                 *last = cur.miss_km;
             }
         }
-        let ok = cur.meets(self.opts.tol_km);
+        let ok = cur.settled(self.opts.tol_km) == Some(true);
         if !ok {
             self.iteration_propagation = self.verification;
         }
@@ -377,6 +440,7 @@ impl<'a> Shooter<'a> {
             verified: None,
         };
         self.consider(&it);
+        self.impact_in(&it)?;
         Ok((it, h))
     }
 
@@ -515,7 +579,10 @@ impl<'a> Shooter<'a> {
         };
         match verified {
             Ok((v0, v)) => {
-                let status = v.status(leg, tol, self.opts.allow_impact);
+                let mut status = v.status(leg, tol, self.opts.allow_impact);
+                if status == Status::NotConverged && matches!(stop, Stop::Impact { .. }) {
+                    status = Status::Impact;
+                }
                 let min_r = v.propagation.min_radius_km;
                 sol.message = match status {
                     Status::Converged => None,
@@ -528,6 +595,7 @@ impl<'a> Shooter<'a> {
                         sig4(tol)
                     )),
                     Status::NotConverged => Some(stop.describe(v.miss_km, tol)),
+                    Status::Impact if v.miss_km >= tol => Some(stop.describe(v.miss_km, tol)),
                     Status::Impact => Some(format!(
                         "impact: the arc passes {} km from the centre of {}, below the minimum \
                          radius {} km (it arrives within {} km of rf)",

@@ -24,10 +24,12 @@ use crate::kepler::{Branch, Direction, solve_lambert_branch, swept_angle_rad};
 use std::f64::consts::TAU;
 use std::fmt;
 
-/// Bound on a Sundman propagation's position error over rel_tol x max(|r0|, |rf|) x (N + 1):
-/// 1.7x the largest ratio (90) measured on the 540 reference legs at 3e-15..1e-12
-/// (`examples/verification_accuracy.rs`, `docs/design/verification.md`).
-pub const SUNDMAN_ERROR_GAIN: f64 = 150.0;
+/// Bound on a Sundman propagation's position error over rel_tol x (the larger of |r0|, |rf|
+/// and the arc's apoapsis) x (N + 1) x [`eccentricity_factor`]: 3x the largest ratio (97.5)
+/// measured on the 540 reference legs at 3e-15..1e-12, 1.5x the largest (200) on 5 random
+/// legs per N 0..20 of six bodies, every method, both branches (`examples/verification_accuracy.rs`,
+/// `tests/verification.rs`, `docs/design/verification.md`).
+pub const SUNDMAN_ERROR_GAIN: f64 = 300.0;
 /// Tightest relative tolerance a verification uses: below it double-precision rounding, not
 /// the tolerance, sets the error (the ratio above rises to 260 at 1e-15).
 pub const TIGHTEST_REL_TOL: f64 = 3e-15;
@@ -78,7 +80,8 @@ pub struct Verified {
 impl Verified {
     /// The status of this arc as a solution of `leg` at tolerance `tol_km`.
     pub fn status(&self, leg: &Leg, tol_km: f64, allow_impact: bool) -> Status {
-        if !(self.miss_km + self.integration_error_km < tol_km) {
+        let arrives = self.miss_km + self.integration_error_km < tol_km;
+        if !arrives {
             Status::NotConverged
         } else if !allow_impact && self.propagation.min_radius_km < leg.min_radius() {
             Status::Impact
@@ -90,21 +93,53 @@ impl Verified {
     }
 }
 
-/// Scale of a propagation's position error on `leg`: the larger radius times the arc's
-/// length in revolutions.
-fn error_scale_km(leg: &Leg) -> f64 {
-    leg.r0.norm().max(leg.rf.norm()) * (leg.revs as f64 + 1.0)
+/// Scale of a propagation's position error on `leg` from [r0, v0]: the largest of |r0|, |rf|
+/// and the orbit's apoapsis, times the arc's length in revolutions, times
+/// [`eccentricity_factor`] of that radius over the arc's lowest one (`min_radius_km`, or the
+/// orbit's periapsis when the arc is not known yet).
+fn error_scale_km(leg: &Leg, v0: Option<&Vector3<f64>>, min_radius_km: Option<f64>) -> f64 {
+    let ends = leg.r0.norm().max(leg.rf.norm());
+    let (apo, peri) = v0.map_or((0.0, ends), |v| {
+        let mu = leg.body.mu_km3_s2;
+        let r = leg.r0.norm();
+        let inv_a = 2.0 / r - v.norm_squared() / mu;
+        let e = (v.cross(&leg.r0.cross(v)) / mu - leg.r0 / r).norm();
+        if inv_a > 0.0 && e < 1.0 {
+            ((1.0 + e) / inv_a, (1.0 - e) / inv_a)
+        } else {
+            (0.0, ends)
+        }
+    });
+    let high = ends.max(apo);
+    let low = min_radius_km.unwrap_or(peri).min(high);
+    high * (leg.revs as f64 + 1.0) * eccentricity_factor(high, low)
 }
 
+/// How much faster the error grows on arcs that dive deeper than the reference legs' (whose
+/// highest-to-lowest radius ratio is at most 5.9 for Jupiter, e <= 0.71, and 11.5 for Earth,
+/// where the gain was measured): sqrt(high / low), the ratio of the speeds at the two radii
+/// on an orbit with those apsides, over its value at e = 0.71, and never below 1. Random legs
+/// with e = 0.91-0.95 exceeded the bound without it by 1.2-1.9x (`tests/verification.rs`, the
+/// slow run). An arc that never gets low (a radial up-and-down arc) is not penalised.
+pub fn eccentricity_factor(high_km: f64, low_km: f64) -> f64 {
+    let ratio = if low_km > 0.0 { high_km / low_km } else { 1e12 };
+    (ratio.sqrt() / ECCENTRICITY_REF).max(1.0)
+}
+
+/// sqrt((1 + e) / (1 - e)) at e = 0.71, the most eccentric Jupiter reference leg.
+const ECCENTRICITY_REF: f64 = 2.4272;
+
 /// The verification's tolerances for `leg` at `tol_km`: the loosest whose error bound is
-/// [`ERROR_SHARE`] of the tolerance, within [`TIGHTEST_REL_TOL`] and [`LOOSEST_REL_TOL`];
-/// `base` gives the step limit.
+/// [`ERROR_SHARE`] of the tolerance on the leg's Keplerian arc, within [`TIGHTEST_REL_TOL`]
+/// and [`LOOSEST_REL_TOL`]; `base` gives the step limit.
 pub fn verification_options(
     leg: &Leg,
     tol_km: f64,
     base: &PropagationOptions,
 ) -> PropagationOptions {
-    let rel = (ERROR_SHARE * tol_km / (SUNDMAN_ERROR_GAIN * error_scale_km(leg)))
+    let kepler = leg.lambert_to(&leg.rf).ok().map(|k| k.v0);
+    let scale = error_scale_km(leg, kepler.as_ref(), None);
+    let rel = (ERROR_SHARE * tol_km / (SUNDMAN_ERROR_GAIN * scale))
         .clamp(TIGHTEST_REL_TOL, LOOSEST_REL_TOL);
     let rel = if rel.is_nan() { TIGHTEST_REL_TOL } else { rel };
     PropagationOptions {
@@ -115,9 +150,16 @@ pub fn verification_options(
     }
 }
 
-/// The error bound of a verification of `leg` at `opts`, km.
-pub fn error_bound_km(leg: &Leg, opts: &PropagationOptions) -> f64 {
-    SUNDMAN_ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * error_scale_km(leg)
+/// The error bound of a verification of [r0, v0] over `leg` at `opts` whose arc's lowest
+/// radius is `min_radius_km`, km.
+pub fn error_bound_km(
+    leg: &Leg,
+    v0: &Vector3<f64>,
+    min_radius_km: f64,
+    opts: &PropagationOptions,
+) -> f64 {
+    let scale = error_scale_km(leg, Some(v0), Some(min_radius_km));
+    SUNDMAN_ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * scale
 }
 
 /// Propagates `v0` accurately over `leg` and classifies the arc.
@@ -135,7 +177,7 @@ pub fn verify(
     };
     let family = family_of(leg, v0, swept);
     Ok(Verified {
-        integration_error_km: error_bound_km(leg, opts),
+        integration_error_km: error_bound_km(leg, v0, p.min_radius_km, opts),
         miss_km,
         family,
         propagation: p,
@@ -181,7 +223,7 @@ pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
         Some(Branch::Single)
     } else {
         let pair = |b: Branch| match &own {
-            Some(k) if revs == leg.revs && b == leg.branch => Some(k.clone()),
+            Some(k) if revs == leg.revs && b == leg.branch => Some(*k),
             _ => kepler(revs, b),
         };
         let left = pair(Branch::Left);

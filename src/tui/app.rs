@@ -221,7 +221,7 @@ pub struct Running {
 #[derive(Clone, Debug)]
 pub enum Effect {
     /// Hand a job to the worker.
-    Start(JobId, Job),
+    Start(JobId, Box<Job>),
     /// Cancel the running job.
     Cancel,
     /// Load a scenario file and answer with [`Event::Opened`].
@@ -1161,7 +1161,7 @@ impl App {
             what,
             cancelling: false,
         });
-        vec![Effect::Start(id, job)]
+        vec![Effect::Start(id, Box::new(job))]
     }
 
     fn solve_selected(&mut self) -> Vec<Effect> {

@@ -84,7 +84,7 @@ impl Runner<'_> {
         while let Some(e) = queue.pop_front() {
             let follow = match e {
                 Effect::Start(id, job) => {
-                    self.worker.submit(id, job);
+                    self.worker.submit(id, *job);
                     continue;
                 }
                 Effect::Cancel => {

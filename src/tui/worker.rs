@@ -306,6 +306,8 @@ pub fn bench_config(body: &Body, library: &ModelLibrary, cases_per_rev: usize) -
         methods: Method::ALL.to_vec(),
         seed: bench::DEFAULT_SEED,
         solve: SolveOptions::default(),
+        // The benchmark plot shows the paper's protocol: one branch per case.
+        variants: bench::Variants::Truth,
     }
 }
 

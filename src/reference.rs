@@ -1,11 +1,10 @@
-//! Independent extended-precision reference propagator for the tests: point mass + J2 in
+//! Independent extended-precision reference propagator (the bench's truths and the tests'
+//! oracle): point mass + J2 in
 //! double-double arithmetic, integrated by Gragg–Bulirsch–Stoer extrapolation (Hairer, Nørsett &
 //! Wanner, Solving ODEs I, §II.9; Press et al., Numerical Recipes §17.3) in the Sundman time
 //! s (dt = |r| ds, t carried as a state), so steps are uniform in eccentric anomaly and close
 //! periapses cost no more than distant ones. Shares no code with `src/dynamics/` or the crate's
 //! Kepler solver. Frame: body-centred inertial, z along the spin axis; km, km/s, s.
-
-#![allow(dead_code)]
 
 use std::cmp::Ordering;
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -396,6 +395,25 @@ pub struct RefArc {
     pub min_radius_km: f64,
     /// Accepted extrapolation steps.
     pub steps: usize,
+    /// Angle swept about the centre, rad, positive in the sense of the motion: the sum over
+    /// the accepted steps (each well under half a turn) of the angle between their end
+    /// positions about the step start's angular momentum.
+    pub swept_rad: f64,
+}
+
+/// The angle from `r0` to `r1` about `r0 x v0`, in (-pi, pi], in f64.
+fn step_angle(r0: [f64; 3], v0: [f64; 3], r1: [f64; 3]) -> f64 {
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let c = cross(r0, r1);
+    let h = cross(r0, v0);
+    dot(c, c).sqrt().copysign(dot(c, h)).atan2(dot(r0, r1))
 }
 
 /// Propagates (r0, v0) over `tof_s` under point mass + J2 to Dd precision (per-step relative
@@ -422,6 +440,7 @@ pub fn propagate_reference(
             v: v0,
             min_radius_km: min_r,
             steps: 0,
+            swept_rad: 0.0,
         };
     }
     // ~0.05 rad of eccentric anomaly: ds = dE / sqrt(mu / a) and |v| >= sqrt(mu / a) near
@@ -429,6 +448,7 @@ pub fn propagate_reference(
     let mut h = 0.05 / norm(&v0d).to_f64();
     let mut steps = 0;
     let mut rejects = 0;
+    let mut swept_rad = 0.0;
     loop {
         let f0 = deriv(&gbs.field, &y);
         let (y1, err) = gbs.step(&y, &f0, Dd::new(h));
@@ -448,15 +468,19 @@ pub fn propagate_reference(
             let (y_end, s_end) = land_on_time(&gbs, &y, &f0, h, &y1, tof);
             min_r = min_r.min(periapsis_in_step(&gbs, &y, &f0, s_end, &y_end));
             min_r = min_r.min(norm(&pos(&y_end)).to_f64());
+            let r_end = to_f64_3(&pos(&y_end));
+            swept_rad += step_angle(to_f64_3(&pos(&y)), to_f64_3(&vel(&y)), r_end);
             return RefArc {
-                r: to_f64_3(&pos(&y_end)),
+                r: r_end,
                 v: to_f64_3(&vel(&y_end)),
                 min_radius_km: min_r,
                 steps,
+                swept_rad,
             };
         }
         min_r = min_r.min(periapsis_in_step(&gbs, &y, &f0, h, &y1));
         min_r = min_r.min(norm(&pos(&y1)).to_f64());
+        swept_rad += step_angle(to_f64_3(&pos(&y)), to_f64_3(&vel(&y)), to_f64_3(&pos(&y1)));
         y = y1;
         h *= fac;
     }
