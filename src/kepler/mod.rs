@@ -40,4 +40,4 @@ pub use mean_elements::{
 };
 pub use sensitivity::position_velocity_sensitivity;
 pub use spherical::{from_spherical, to_spherical};
-pub use swept::swept_angle_rad;
+pub use swept::{periapsis_in_arc_km, swept_angle_rad};

@@ -46,6 +46,36 @@ pub fn swept_angle_rad(mu: f64, r0: &Vector3<f64>, v0: &Vector3<f64>, tof_s: f64
     Some(nu(e1) - nu(e0))
 }
 
+/// The periapsis radius, km, of the two-body orbit [r0, v0] when the arc of `tof_s` passes
+/// its periapsis (every arc of a whole turn or more does); `None` when it does not, or the
+/// state has no usable orbit.
+pub fn periapsis_in_arc_km(
+    mu: f64,
+    r0: &Vector3<f64>,
+    v0: &Vector3<f64>,
+    tof_s: f64,
+) -> Option<f64> {
+    let r = r0.norm();
+    let h = r0.cross(v0);
+    let e_vec = v0.cross(&h) / mu - r0 / r;
+    let e = e_vec.norm();
+    let p = h.norm_squared() / mu;
+    let rp = p / (1.0 + e);
+    if !(rp.is_finite() && e > 1e-12) {
+        return None;
+    }
+    // True anomaly of r0, in the sense of the motion.
+    let c = e_vec.cross(r0);
+    let nu0 = c.norm().copysign(c.dot(&h)).atan2(e_vec.dot(r0));
+    let swept = swept_angle_rad(mu, r0, v0, tof_s)?;
+    let passes = if e < 1.0 {
+        nu0.rem_euclid(TAU) + swept >= TAU
+    } else {
+        nu0 < 0.0 && nu0 + swept > 0.0
+    };
+    passes.then_some(rp)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,5 +111,21 @@ mod tests {
             .rem_euclid(TAU);
         let turns = ((sw - ang) / TAU).round();
         assert!((sw - ang - turns * TAU).abs() < 1e-9, "{sw} {ang}");
+    }
+
+    #[test]
+    fn an_arc_passes_periapsis_when_it_crosses_it() {
+        let mu = 398600.4418;
+        let (rp, ra) = (7000.0, 30000.0);
+        let a: f64 = 0.5 * (rp + ra);
+        let period = TAU * (a.powi(3) / mu).sqrt();
+        let va = (mu * (2.0 / ra - 1.0 / a)).sqrt();
+        // From apoapsis: half a period ends at periapsis, 0.4 of one does not reach it.
+        let r0 = Vector3::new(-ra, 0.0, 0.0);
+        let v0 = Vector3::new(0.0, -va, 0.0);
+        let at = periapsis_in_arc_km(mu, &r0, &v0, 0.55 * period).unwrap();
+        assert!((at - rp).abs() < 1e-6 * rp, "{at}");
+        assert_eq!(periapsis_in_arc_km(mu, &r0, &v0, 0.4 * period), None);
+        assert!(periapsis_in_arc_km(mu, &r0, &v0, 1.2 * period).is_some());
     }
 }

@@ -23,6 +23,9 @@ pub fn solve(
 ) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
+    if let Some(stop) = sh.impact.clone() {
+        return Ok(sh.finish(Method::Dnn, kep.v0, kep.v0, stop));
+    }
     let start = match network_start(&mut sh, kep.v0, model, opts.propagation) {
         Ok(s) => s,
         Err(stop) => return Ok(sh.finish(Method::Dnn, kep.v0, kep.v0, stop)),

@@ -117,6 +117,9 @@ pub fn solve(
 ) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
+    if let Some(stop) = sh.impact.clone() {
+        return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
+    }
     let full_turn = full_turn_start(leg, &kep.v0);
     sh.iteration_propagation = loosened(&opts.propagation, FIRST_REL_TOL);
     let mut first = sh.evaluate(full_turn.unwrap_or(kep.v0));

@@ -114,6 +114,9 @@ pub fn solve_with(
 ) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
+    if let Some(stop) = sh.impact.clone() {
+        return Ok(sh.finish(Method::Hl, kep.v0, kep.v0, stop));
+    }
     let stop = match sh.evaluate(kep.v0) {
         Ok(start) => {
             sh.record(start.miss_km);

@@ -233,7 +233,8 @@ pub struct Solution {
     pub kepler_solves: usize,
     /// Wall-clock time of the solve, s.
     pub seconds: f64,
-    /// Smallest radius along `v0`'s verification arc, km.
+    /// Smallest radius along `v0`'s verification arc, km (for an impact found from the
+    /// Keplerian solution alone, that solution's periapsis; NaN when nothing was propagated).
     pub min_radius_km: f64,
     /// Whether that arc passes below the leg's minimum radius ([`Leg::min_radius`]).
     pub impact: bool,

@@ -36,7 +36,7 @@ use crate::dynamics::{
     Propagation, PropagationError, PropagationOptions, State, propagate,
     propagate_with_velocity_partials,
 };
-use crate::kepler::{LambertError, LambertSolution};
+use crate::kepler::{LambertError, LambertSolution, periapsis_in_arc_km};
 use nalgebra::Matrix3;
 use std::time::Instant;
 
@@ -48,6 +48,14 @@ pub const FD_STEP_KM_S: f64 = 1e-6;
 /// on the way to the solution (at 1 times, one reference leg, Mars N = 7, was given up 1702 km
 /// from rf with a 1728 km dip, though its solution clears the surface).
 pub const IMPACT_MARGIN: f64 = 4.0;
+
+/// A leg whose Keplerian solution's periapsis lies below this fraction of its minimum radius
+/// is an impact without a propagation: J2 moves a solution's periapsis by far less than half
+/// a body radius (`docs/design/verification.md`).
+pub const KEPLER_IMPACT_DEPTH: f64 = 0.5;
+/// ... on legs whose transfer angle's sine exceeds this (the stress bench's 360-degree legs
+/// have radial Keplerian solutions through the centre and J2 solutions far above it).
+pub const KEPLER_IMPACT_MIN_SIN: f64 = 1e-2;
 
 /// The Newton loop stops as diverged when the miss exceeds this many times the larger of the
 /// starting miss and |rf|.
@@ -133,9 +141,17 @@ pub enum Stop {
         limit_km: f64,
         miss_km: f64,
     },
+    /// The leg's Keplerian solution passes periapsis deep inside the minimum radius
+    /// ([`KEPLER_IMPACT_DEPTH`]): no solution of its family stays above it.
+    KeplerImpact { periapsis_km: f64, limit_km: f64 },
 }
 
 impl Stop {
+    /// Whether the iteration ended on an impact ([`Stop::Impact`], [`Stop::KeplerImpact`]).
+    pub fn is_impact(&self) -> bool {
+        matches!(self, Stop::Impact { .. } | Stop::KeplerImpact { .. })
+    }
+
     /// Why an intermediate stage ended, without a verdict on the whole solve (for hand-over
     /// notes such as "... : continued with Broyden").
     pub fn reason(&self) -> String {
@@ -153,6 +169,10 @@ impl Stop {
                     sig4(*min_radius_km)
                 )
             }
+            Stop::KeplerImpact { periapsis_km, .. } => format!(
+                "a Keplerian solution through the body (periapsis {} km)",
+                sig4(*periapsis_km)
+            ),
         }
     }
 
@@ -189,6 +209,15 @@ impl Stop {
                  minimum radius {} km: the solution it heads for goes through the body",
                 sig4(*miss_km),
                 sig4(*min_radius_km),
+                sig4(*limit_km)
+            ),
+            Stop::KeplerImpact {
+                periapsis_km,
+                limit_km,
+            } => format!(
+                "impact: the leg's Keplerian solution passes periapsis {} km from the centre, \
+                 deep below the minimum radius {} km: no arc of this family clears the body",
+                sig4(*periapsis_km),
                 sig4(*limit_km)
             ),
         }
@@ -250,13 +279,31 @@ impl<'a> Shooter<'a> {
         self.best.as_ref()
     }
 
-    /// The leg's Keplerian Lambert solution (to rf), counted.
+    /// The leg's Keplerian Lambert solution (to rf), counted. When its arc dives below
+    /// [`KEPLER_IMPACT_DEPTH`] of the leg's minimum radius, records [`Stop::KeplerImpact`] in
+    /// [`Shooter::impact`]: the methods end there.
     pub fn keplerian(&mut self) -> Result<LambertSolution, SolveError> {
         let rf = self.leg.rf;
-        self.lambert(&rf).map_err(|e| match e {
+        let kep = self.lambert(&rf).map_err(|e| match e {
             LambertError::NoConvergence { .. } => SolveError::Kepler(e),
             other => SolveError::Leg(self.leg.lambert_error(other)),
-        })
+        })?;
+        let leg = self.leg;
+        let limit = leg.min_radius();
+        // Near 0/180/360 degrees the Keplerian solution can be a degenerate, nearly radial
+        // line that no J2 solution follows (fast starts elsewhere there): no verdict from it.
+        let sin_transfer = leg.r0.normalize().cross(&leg.rf.normalize()).norm();
+        if !self.opts.allow_impact
+            && sin_transfer > KEPLER_IMPACT_MIN_SIN
+            && let Some(rp) = periapsis_in_arc_km(leg.body.mu_km3_s2, &leg.r0, &kep.v0, leg.tof_s)
+            && rp < KEPLER_IMPACT_DEPTH * limit
+        {
+            self.impact = Some(Stop::KeplerImpact {
+                periapsis_km: rp,
+                limit_km: limit,
+            });
+        }
+        Ok(kep)
     }
 
     /// A Keplerian Lambert solution from r0 to `target` with the leg's N, branch, direction
@@ -580,7 +627,7 @@ impl<'a> Shooter<'a> {
         match verified {
             Ok((v0, v)) => {
                 let mut status = v.status(leg, tol, self.opts.allow_impact);
-                if status == Status::NotConverged && matches!(stop, Stop::Impact { .. }) {
+                if status == Status::NotConverged && stop.is_impact() {
                     status = Status::Impact;
                 }
                 let min_r = v.propagation.min_radius_km;
@@ -623,6 +670,13 @@ impl<'a> Shooter<'a> {
                 sol.impact = min_r < leg.min_radius();
             }
             Err((v0, why)) => {
+                if why.is_impact() {
+                    sol.status = Status::Impact;
+                    sol.impact = true;
+                }
+                if let Stop::KeplerImpact { periapsis_km, .. } = why {
+                    sol.min_radius_km = periapsis_km;
+                }
                 sol.v0 = v0;
                 sol.message = Some(format!(
                     "{} (no verified iterate)",

@@ -33,6 +33,9 @@ pub const MAX_ITERATIONS: usize = 2000;
 pub fn solve(leg: &Leg, opts: &SolveOptions) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
+    if let Some(stop) = sh.impact.clone() {
+        return Ok(sh.finish(Method::Sn, kep.v0, kep.v0, stop));
+    }
     let stop = sh.newton(
         kep.v0,
         Jacobian::ForwardDifference {
