@@ -113,6 +113,7 @@ fn check_random_legs(revs: &[u32], per_rev: usize, methods: &[Method], seed: u64
                 let (drawn, v_true) = draw(&body, n, box_of(name), &mut rng);
                 for &method in methods {
                     let mut converged: Vec<(Branch, Vector3<f64>)> = Vec::new();
+                    let mut truth_note = String::new();
                     for &branch in branches_for(n) {
                         let leg = Leg {
                             branch,
@@ -120,6 +121,14 @@ fn check_random_legs(revs: &[u32], per_rev: usize, methods: &[Method], seed: u64
                         };
                         let s = solve_with_model(&leg, method, &opts, model).unwrap();
                         let tag = format!("{name} N={n} #{k} {method} {branch}");
+                        if branch == drawn.branch {
+                            truth_note = format!(
+                                "{}, {:.2e} km/s off: {:?}",
+                                s.status,
+                                (s.v0 - v_true).norm(),
+                                s.message
+                            );
+                        }
                         // The verification's integration error bound holds against the truth.
                         if s.miss_km.is_finite() {
                             let vo = verification_options(&leg, opts.tol_km, &opts.propagation);
@@ -192,7 +201,8 @@ fn check_random_legs(revs: &[u32], per_rev: usize, methods: &[Method], seed: u64
                             .iter()
                             .any(|(b, v)| *b == drawn.branch && (v - v_true).norm() < 1e-4);
                         if !on_truth {
-                            missed_truth.push(format!("{name} N={n} #{k} {}", drawn.branch));
+                            missed_truth
+                                .push(format!("{name} N={n} #{k} {}: {truth_note}", drawn.branch));
                         }
                     }
                 }

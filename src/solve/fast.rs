@@ -154,7 +154,6 @@ pub fn solve(
     };
     let (stop, fallback) = match vt {
         Ok(stop) => (stop, None),
-        Err(_) if sh.impact.is_some() => (sh.impact.clone().unwrap_or(Stop::Singular), None),
         // With a normal the leg names its plane (an exactly 180/360-degree leg needs one):
         // searching other planes would solve another leg.
         Err(why)
@@ -164,20 +163,16 @@ pub fn solve(
         {
             match plane_newton(&mut sh, cap) {
                 Some(note) => (Stop::Converged, Some(format!("{why}: {note}"))),
-                None => match sh.impact.clone() {
-                    Some(stop) => (stop, Some(why)),
-                    None => {
-                        broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why)
-                    }
-                },
+                None => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
             }
         }
         Err(why) => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
     };
     let mut sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
     sol.message = with_note(sol.message, fallback);
-    // An impact is the answer, not a failure to fall back from.
-    if !sol.converged && sol.status != Status::Impact {
+    // An impact seen by the iteration gets one more road, hl's (one seen from the Keplerian
+    // solution returned above, before any propagation).
+    if !sol.converged {
         return Ok(fall_back_to_hl(leg, opts, sol));
     }
     Ok(sol)
@@ -194,9 +189,6 @@ fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<String> {
             break;
         }
         let run_cap = (sh.iterations + PLANE_NEWTON_CAP).min(cap);
-        if sh.impact.is_some() {
-            break;
-        }
         if sh.newton(start.v0, Jacobian::VelocityPartials, run_cap) == Stop::Converged {
             return Some(format!(
                 "searched the transfer plane ({} planes with no out-of-plane miss): Newton \
@@ -341,9 +333,20 @@ fn vt_ratio_prior(leg: &Leg) -> f64 {
 /// result keeps fast's counts and time added to the fallback's, and says so; if both fail,
 /// fast's own best is kept.
 fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution {
-    let hl = super::hl::solve(leg, opts).ok().filter(|h| h.converged);
-    let (h, how) = match hl {
+    // The fallbacks' time counts in the result even when they fail.
+    let started = std::time::Instant::now();
+    let spent = |mut s: Solution| {
+        s.seconds += started.elapsed().as_secs_f64();
+        s
+    };
+    let hl = super::hl::solve(leg, opts).ok();
+    let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
+    let (h, how) = match hl.filter(|h| h.converged) {
         Some(h) => (h, "fell back to hl from the Keplerian solution"),
+        // After an impact, hl's damped homotopy from the Keplerian solution is the one other
+        // road tried (it found a reference leg's solution above the surface that fast's own
+        // iteration had passed for an impacting one); continuation is not.
+        None if hl_impact || failed.status == Status::Impact => return spent(failed),
         None => {
             let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
             match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
@@ -351,7 +354,7 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
                     c,
                     "hl failed too: solved by J2 continuation from the Keplerian solution",
                 ),
-                _ => return failed,
+                _ => return spent(failed),
             }
         }
     };
@@ -502,13 +505,11 @@ fn broyden(
     sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
     let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
         Ok(x) => x,
-        Err(stop @ Stop::Impact { .. }) => return (stop, None),
         Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", &restarts),
     };
     if first.miss_km < 0.3 * first_expected_km {
         match remeasure(sh, &first, scale) {
             Ok(it) => first = it,
-            Err(stop @ Stop::Impact { .. }) => return (stop, None),
             Err(_) => {
                 return fall_back(sh, v_start, cap, "the first propagation failed", &restarts);
             }
@@ -584,7 +585,12 @@ fn broyden(
             });
             match measured {
                 Ok(it) => break it,
-                Err(stop @ Stop::Impact { .. }) => return (stop, None),
+                // Heading for an arc through the body: the next start, not a smaller step.
+                Err(Stop::Impact { .. }) => {
+                    let best = sh.best().map_or(cur.v0, |b| b.v0);
+                    let why = "an iterate headed through the body";
+                    return fall_back(sh, best, cap, why, &restarts);
+                }
                 // A failed trial (e.g. an arc through the centre): back off towards cur.
                 Err(stop) if stalls >= MAX_STALLS => return (stop, None),
                 Err(_) => {
@@ -638,9 +644,6 @@ fn fall_back(
     why: &str,
     restarts: &Restarts,
 ) -> (Stop, Option<String>) {
-    if let Some(stop) = sh.impact.clone() {
-        return (stop, None);
-    }
     sh.iteration_propagation = sh.opts.propagation;
     let after = sh.iterations;
     // On ordinary legs the exact Jacobian costs ~1.8 propagations per iteration against
@@ -658,11 +661,7 @@ fn fall_back(
     ];
     for (start, name) in starts {
         let Some(start) = start else { continue };
-        if stop == Stop::Converged
-            || matches!(stop, Stop::Impact { .. })
-            || start == from
-            || sh.iterations >= cap
-        {
+        if stop == Stop::Converged || start == from || sh.iterations >= cap {
             break;
         }
         stop = sh.newton(start, jacobian, run_cap(sh));

@@ -247,8 +247,9 @@ pub struct Shooter<'a> {
     pub iterations: usize,
     /// Residual history (the methods record it).
     pub history: Vec<f64>,
-    /// Set when an iterate showed that the solution goes through the body ([`Stop::Impact`]):
-    /// the methods end there instead of trying their fallbacks.
+    /// Set when an iterate showed that the solution it heads for goes through the body
+    /// ([`Stop::Impact`]; the iteration that saw it ends, and fast goes on to its next start)
+    /// or the Keplerian solution does ([`Stop::KeplerImpact`]; every method ends there).
     pub impact: Option<Stop>,
     best: Option<Iterate>,
     started: Instant,
@@ -274,6 +275,12 @@ impl<'a> Shooter<'a> {
         }
     }
 
+    /// Sine of the leg's transfer angle.
+    fn sin_transfer(&self) -> f64 {
+        let leg = self.leg;
+        leg.r0.normalize().cross(&leg.rf.normalize()).norm()
+    }
+
     /// The best iterate so far.
     pub fn best(&self) -> Option<&Iterate> {
         self.best.as_ref()
@@ -292,9 +299,8 @@ impl<'a> Shooter<'a> {
         let limit = leg.min_radius();
         // Near 0/180/360 degrees the Keplerian solution can be a degenerate, nearly radial
         // line that no J2 solution follows (fast starts elsewhere there): no verdict from it.
-        let sin_transfer = leg.r0.normalize().cross(&leg.rf.normalize()).norm();
         if !self.opts.allow_impact
-            && sin_transfer > KEPLER_IMPACT_MIN_SIN
+            && self.sin_transfer() > KEPLER_IMPACT_MIN_SIN
             && let Some(rp) = periapsis_in_arc_km(leg.body.mu_km3_s2, &leg.r0, &kep.v0, leg.tof_s)
             && rp < KEPLER_IMPACT_DEPTH * limit
         {
@@ -356,7 +362,10 @@ impl<'a> Shooter<'a> {
     fn impact_in(&mut self, it: &Iterate) -> Result<(), Stop> {
         let min_r = it.propagation.min_radius_km;
         let below = min_r + IMPACT_MARGIN * it.miss_km < self.leg.min_radius();
-        if self.opts.allow_impact || !below {
+        // Near 0/180/360 degrees the iterates wander far from the solution's plane on the way
+        // (a random Saturn N = 15 leg at 180 degrees was given up on an iterate 2627 km from rf
+        // whose solution clears the surface).
+        if self.opts.allow_impact || !below || self.sin_transfer() <= KEPLER_IMPACT_MIN_SIN {
             return Ok(());
         }
         let stop = Stop::Impact {
@@ -627,7 +636,9 @@ impl<'a> Shooter<'a> {
         match verified {
             Ok((v0, v)) => {
                 let mut status = v.status(leg, tol, self.opts.allow_impact);
-                if status == Status::NotConverged && stop.is_impact() {
+                // Every road that came close headed through the body.
+                let impact_seen = stop.is_impact() || self.impact.is_some();
+                if status == Status::NotConverged && impact_seen {
                     status = Status::Impact;
                 }
                 let min_r = v.propagation.min_radius_km;
@@ -642,7 +653,14 @@ impl<'a> Shooter<'a> {
                         sig4(tol)
                     )),
                     Status::NotConverged => Some(stop.describe(v.miss_km, tol)),
-                    Status::Impact if v.miss_km >= tol => Some(stop.describe(v.miss_km, tol)),
+                    Status::Impact if v.miss_km >= tol => {
+                        let why = if stop.is_impact() {
+                            &stop
+                        } else {
+                            self.impact.as_ref().unwrap_or(&stop)
+                        };
+                        Some(why.describe(v.miss_km, tol))
+                    }
                     Status::Impact => Some(format!(
                         "impact: the arc passes {} km from the centre of {}, below the minimum \
                          radius {} km (it arrives within {} km of rf)",

@@ -25,11 +25,12 @@ use std::f64::consts::TAU;
 use std::fmt;
 
 /// Bound on a Sundman propagation's position error over rel_tol x (the larger of |r0|, |rf|
-/// and the arc's apoapsis) x (N + 1) x [`eccentricity_factor`]: 3x the largest ratio (97.5)
-/// measured on the 540 reference legs at 3e-15..1e-12, 1.5x the largest (200) on 5 random
-/// legs per N 0..20 of six bodies, every method, both branches (`examples/verification_accuracy.rs`,
+/// and the arc's apoapsis) x (N + 1) x [`eccentricity_factor`]: 4x the largest ratio (97.5)
+/// measured on the 540 reference legs at 3e-15..1e-12; on 5 random legs per N 0..20 of six
+/// bodies, every method, both branches, the worst error above the surface was 0.95 of the
+/// bound at 300, so 0.71 of it here (`examples/verification_accuracy.rs`,
 /// `tests/verification.rs`, `docs/design/verification.md`).
-pub const SUNDMAN_ERROR_GAIN: f64 = 300.0;
+pub const SUNDMAN_ERROR_GAIN: f64 = 400.0;
 /// Tightest relative tolerance a verification uses: below it double-precision rounding, not
 /// the tolerance, sets the error (the ratio above rises to 260 at 1e-15).
 pub const TIGHTEST_REL_TOL: f64 = 3e-15;
