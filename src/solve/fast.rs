@@ -343,10 +343,11 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
     let (h, how) = match hl.filter(|h| h.converged) {
         Some(h) => (h, "fell back to hl from the Keplerian solution"),
-        // After an impact, hl's damped homotopy from the Keplerian solution is the one other
-        // road tried (it found a reference leg's solution above the surface that fast's own
-        // iteration had passed for an impacting one); continuation is not.
-        None if hl_impact || failed.status == Status::Impact => return spent(failed),
+        // hl heading through the body too ends the search; after fast's own roads did, hl
+        // and continuation still run (each found a solution above the surface that fast's
+        // iteration had passed for an impacting one: a Mars N = 7 reference leg, a Saturn
+        // N = 15 random leg at 180 degrees).
+        None if hl_impact => return spent(failed),
         None => {
             let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
             match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
