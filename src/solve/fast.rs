@@ -136,6 +136,7 @@ pub fn solve(
         Err(stop) => return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop)),
     };
     sh.record(first.miss_km);
+    let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
     let cap = opts.cap(Method::Fast);
     let vt = if full_turn.is_some() {
         Err(
@@ -173,7 +174,7 @@ pub fn solve(
     // An impact seen by the iteration gets one more road, hl's (one seen from the Keplerian
     // solution returned above, before any propagation).
     if !sol.converged {
-        return Ok(fall_back_to_hl(leg, opts, sol));
+        return Ok(fall_back_to_hl(leg, opts, sol, degenerate));
     }
     Ok(sol)
 }
@@ -332,7 +333,7 @@ fn vt_ratio_prior(leg: &Leg) -> f64 {
 /// J2 continuation of [`super::continuation`] (2 of 5500 legs of the default bench). The
 /// result keeps fast's counts and time added to the fallback's, and says so; if both fail,
 /// fast's own best is kept.
-fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution {
+fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate: bool) -> Solution {
     // The fallbacks' time counts in the result even when they fail.
     let started = std::time::Instant::now();
     let spent = |mut s: Solution| {
@@ -343,11 +344,13 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution) -> Solution
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
     let (h, how) = match hl.filter(|h| h.converged) {
         Some(h) => (h, "fell back to hl from the Keplerian solution"),
-        // hl heading through the body too ends the search; after fast's own roads did, hl
-        // and continuation still run (each found a solution above the surface that fast's
-        // iteration had passed for an impacting one: a Mars N = 7 reference leg, a Saturn
-        // N = 15 random leg at 180 degrees).
-        None if hl_impact => return spent(failed),
+        // After fast's own roads headed through the body, hl still runs (it found a Mars
+        // N = 7 reference leg's solution above the surface), and J2 continuation only near
+        // 180/360 degrees (where it found a random Saturn N = 15 leg's; elsewhere it cost fast
+        // 1-2x sn's time on the bench's other branches for nothing found).
+        None if hl_impact || (failed.status == Status::Impact && !degenerate) => {
+            return spent(failed);
+        }
         None => {
             let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
             match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
