@@ -130,11 +130,14 @@ fn check_random_legs(revs: &[u32], per_rev: usize, methods: &[Method], seed: u64
                             );
                         }
                         // The verification's integration error bound holds against the truth.
-                        if s.miss_km.is_finite() {
+                        let arc = s
+                            .miss_km
+                            .is_finite()
+                            .then(|| truth(&body, &leg.r0, &s.v0, leg.tof_s));
+                        if let Some(arc) = &arc {
                             let vo = verification_options(&leg, opts.tol_km, &opts.propagation);
                             let mine = propagate(&body, &State::new(leg.r0, s.v0), leg.tof_s, &vo)
                                 .unwrap();
-                            let arc = truth(&body, &leg.r0, &s.v0, leg.tof_s);
                             let err = (mine.state.r - Vector3::from(arc.r)).norm();
                             worst_excess = worst_excess.max(err / s.integration_error_km);
                             // The bound is for arcs above the surface (inside the body the
@@ -162,7 +165,7 @@ fn check_random_legs(revs: &[u32], per_rev: usize, methods: &[Method], seed: u64
                             continue;
                         }
                         checked += 1;
-                        let arc = truth(&body, &leg.r0, &s.v0, leg.tof_s);
+                        let arc = arc.expect("a converged solution has a finite miss");
                         let miss = (Vector3::from(arc.r) - leg.rf).norm();
                         assert!(
                             miss < opts.tol_km,

@@ -29,7 +29,7 @@
 //!   and |rf| (the iterate has left the region of the problem; such arcs are hyperbolic escapes
 //!   or collisions, and going on only burns propagations).
 
-use super::verify::{Verified, verification_options, verify};
+use super::verify::{Verified, verification_options_from, verify};
 use super::{Leg, Method, Solution, SolveError, SolveOptions, Status, sig4};
 use crate::Vector3;
 use crate::dynamics::{
@@ -233,8 +233,11 @@ pub struct Shooter<'a> {
     pub opts: &'a SolveOptions,
     /// Propagation settings inside the iteration (default: `opts.propagation`).
     pub iteration_propagation: PropagationOptions,
-    /// Settings of the accurate verification propagation ([`verification_options`]).
+    /// Settings of the accurate verification propagation ([`verification_options_from`]).
     pub verification: PropagationOptions,
+    /// The leg's Keplerian solution, solved once for the verification's settings and
+    /// [`Shooter::keplerian`].
+    kepler: Result<LambertSolution, LambertError>,
     /// Plain J2 propagations so far.
     pub propagations: usize,
     /// Propagations with partials so far.
@@ -258,11 +261,19 @@ pub struct Shooter<'a> {
 impl<'a> Shooter<'a> {
     /// Starts the clock on a solve of `leg`.
     pub fn new(leg: &'a Leg, opts: &'a SolveOptions) -> Self {
+        let kepler = leg.lambert_to(&leg.rf);
+        let kepler_v0 = kepler.as_ref().ok().map(|k| k.v0);
         Shooter {
             leg,
             opts,
             iteration_propagation: opts.propagation,
-            verification: verification_options(leg, opts.tol_km, &opts.propagation),
+            verification: verification_options_from(
+                leg,
+                opts.tol_km,
+                &opts.propagation,
+                kepler_v0.as_ref(),
+            ),
+            kepler,
             propagations: 0,
             verifications: 0,
             stm_propagations: 0,
@@ -290,8 +301,8 @@ impl<'a> Shooter<'a> {
     /// [`KEPLER_IMPACT_DEPTH`] of the leg's minimum radius, records [`Stop::KeplerImpact`] in
     /// [`Shooter::impact`]: the methods end there.
     pub fn keplerian(&mut self) -> Result<LambertSolution, SolveError> {
-        let rf = self.leg.rf;
-        let kep = self.lambert(&rf).map_err(|e| match e {
+        self.kepler_solves += 1;
+        let kep = self.kepler.clone().map_err(|e| match e {
             LambertError::NoConvergence { .. } => SolveError::Kepler(e),
             other => SolveError::Leg(self.leg.lambert_error(other)),
         })?;

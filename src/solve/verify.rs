@@ -139,7 +139,17 @@ pub fn verification_options(
     base: &PropagationOptions,
 ) -> PropagationOptions {
     let kepler = leg.lambert_to(&leg.rf).ok().map(|k| k.v0);
-    let scale = error_scale_km(leg, kepler.as_ref(), None);
+    verification_options_from(leg, tol_km, base, kepler.as_ref())
+}
+
+/// [`verification_options`] from the leg's Keplerian solution `kepler_v0`, already solved.
+pub fn verification_options_from(
+    leg: &Leg,
+    tol_km: f64,
+    base: &PropagationOptions,
+    kepler_v0: Option<&Vector3<f64>>,
+) -> PropagationOptions {
+    let scale = error_scale_km(leg, kepler_v0, None);
     let rel = (ERROR_SHARE * tol_km / (SUNDMAN_ERROR_GAIN * scale))
         .clamp(TIGHTEST_REL_TOL, LOOSEST_REL_TOL);
     let rel = if rel.is_nan() { TIGHTEST_REL_TOL } else { rel };
