@@ -1,5 +1,5 @@
 //! Where `fast`'s time goes on the default bench: per N, the legs grouped by how the solve
-//! ended (the virtual target alone, or which hand-over), with each group's share of the legs
+//! ended (its stages, each with its outcome), with each group's share of the legs
 //! and of fast's total time, and the mean iterations and propagations of the group. With
 //! `DETAIL=1`, every leg that `fast` fails or takes more than 2 ms on is listed with its
 //! geometry, what `hl` and `sn` do on it, its residual history and fast's message.
@@ -10,34 +10,59 @@ use j2lambert::Body;
 use j2lambert::bench::{DEFAULT_SEED, case_at};
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::learn::ranges::SampleRanges;
-use j2lambert::solve::{Method, SolveOptions, solve_with_model};
+use j2lambert::solve::{
+    Handover, Method, Outcome, Solution, SolveOptions, Stage, StartPoint, solve_with_model,
+};
 use std::collections::BTreeMap;
 
-fn category(msg: &Option<String>) -> String {
-    let Some(m) = msg else {
-        return "virtual target".into();
-    };
-    let mut parts = Vec::new();
-    for (key, name) in [
-        ("contracted only", "vt stalled"),
-        ("no Keplerian solution", "vt infeasible"),
-        ("nearly (anti-)parallel", "plane swings"),
-        ("radial", "full turn"),
-        ("searched the transfer plane", "plane search"),
-        ("fell back to Newton", "newton"),
-        ("restarted it from the network", "+net"),
-        ("restarted it from the Keplerian", "+kepler"),
-        ("fell back to hl", "hl"),
-        ("continuation", "continuation"),
-    ] {
-        if m.contains(key) {
-            parts.push(name);
-        }
+/// The group of a solve: its stages, each with how it ended (e.g. "vt:handed-over
+/// broyden:handed-over newton(best):converged").
+fn category(s: &Solution) -> String {
+    if s.stages.is_empty() {
+        return "no stage (Keplerian impact)".into();
     }
-    if parts.is_empty() {
-        format!("other: {}", &m[..m.len().min(60)])
-    } else {
-        parts.join(" ")
+    let parts: Vec<String> = s
+        .stages
+        .iter()
+        .map(|run| {
+            let stage = match run.stage {
+                Stage::VirtualTarget { .. } => "vt".to_string(),
+                Stage::PlaneSearch { .. } => "plane search".into(),
+                Stage::Broyden { .. } => "broyden".into(),
+                Stage::Newton {
+                    from: StartPoint::Plane { .. },
+                    ..
+                } => "newton(plane)".into(),
+                Stage::Newton { from, .. } => format!("newton({})", short(from)),
+                Stage::Homotopy => "hl".into(),
+                Stage::Continuation => "continuation".into(),
+            };
+            let how = match &run.outcome {
+                Outcome::Converged => "converged".to_string(),
+                Outcome::Done => "done".into(),
+                Outcome::Stopped(_) => "stopped".into(),
+                Outcome::HandedOver(h) => match h {
+                    Handover::Contracted { .. } => "stalled".into(),
+                    Handover::AimInfeasible { .. } => "infeasible".into(),
+                    Handover::PlaneSwings => "plane swings".into(),
+                    Handover::FullTurn => "full turn".into(),
+                    _ => "handed over".into(),
+                },
+            };
+            format!("{stage}:{how}")
+        })
+        .collect();
+    parts.join(" ")
+}
+
+fn short(p: StartPoint) -> &'static str {
+    match p {
+        StartPoint::Keplerian => "kepler",
+        StartPoint::Network => "net",
+        StartPoint::Best => "best",
+        StartPoint::Latest => "latest",
+        StartPoint::FullTurn => "full turn",
+        StartPoint::Plane { .. } => "plane",
     }
 }
 
@@ -58,7 +83,7 @@ fn main() {
         for k in 0..per {
             let c = case_at(&body, &ranges, n, DEFAULT_SEED, k);
             let s = solve_with_model(&c.leg, Method::Fast, &opts, Some(model)).unwrap();
-            let cat = category(&s.message);
+            let cat = category(&s);
             if std::env::var("DETAIL").is_ok() && (!s.converged || s.seconds > 2e-3) {
                 let hl = solve_with_model(&c.leg, Method::Hl, &opts, None).unwrap();
                 let sn = solve_with_model(&c.leg, Method::Sn, &opts, None).unwrap();

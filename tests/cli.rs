@@ -241,9 +241,22 @@ fn solve_json_has_the_contract_shape() {
         if method != "fast" {
             assert_eq!(hist.len() as u64, s["iterations"].as_u64().unwrap() + 1);
         }
-        // The network methods may note that the leg is outside their training box.
-        let note = s["message"].as_str().unwrap_or("");
-        assert!(s["message"].is_null() || note.contains("network"), "{note}");
+        // A converged solution's message only carries notes (the network methods may note
+        // that the leg is outside their training box) or fast's hand-overs.
+        let stages = s["stages"].as_array().unwrap();
+        let notes = s["notes"].as_array().unwrap();
+        assert_eq!(
+            s["message"].is_null(),
+            notes.is_empty() && stages.len() <= 1,
+            "{s}"
+        );
+        assert_eq!(stages.last().unwrap()["outcome"], "converged", "{s}");
+        for stage in stages {
+            assert!(
+                stage["stage"].is_string() && stage["iterations"].is_u64(),
+                "{stage}"
+            );
+        }
     }
     for s in sols {
         let v = vec3(&s["v0"]);
@@ -367,7 +380,13 @@ fn solve_reports_invalid_legs_and_non_convergence() {
     ]));
     for s in j["solutions"].as_array().unwrap() {
         assert_eq!(s["converged"], false);
-        assert!(s["message"].as_str().unwrap().contains("iteration cap (1)"));
+        let last = s["stages"].as_array().unwrap().last().unwrap().clone();
+        assert_eq!(last["outcome"], "stopped", "{s}");
+        let cause = s["message"].as_str().unwrap();
+        assert!(
+            cause.starts_with("not converged: reached the iteration cap (1)"),
+            "{cause}"
+        );
     }
 
     let out = j2l(&[

@@ -7,10 +7,11 @@ mod cases;
 use j2lambert::dynamics::{PropagationOptions, State, propagate, propagate_with_velocity_partials};
 use j2lambert::kepler::{Branch, Direction, min_tof_s, solve_lambert_branch};
 use j2lambert::learn::library::ModelLibrary;
+use j2lambert::solve::shooting::Stop;
 use j2lambert::solve::verify::verification_options;
 use j2lambert::solve::{
-    Leg, LegError, Method, Solution, SolveError, SolveOptions, Status, hl, shooting, solve,
-    solve_with_model,
+    JacobianKind, Leg, LegError, Method, Outcome, Solution, SolveError, SolveOptions, Stage,
+    StageRun, StartPoint, Status, hl, shooting, solve, solve_with_model,
 };
 use j2lambert::{Body, Matrix3, Vector3};
 
@@ -42,8 +43,14 @@ fn inverse_gain(leg: &Leg, v0: &Vector3<f64>) -> f64 {
     1.0 / sv.min()
 }
 
-/// Checks the invariants every solution must satisfy, whatever its outcome.
+/// Checks the invariants every solution of a method must satisfy, whatever its outcome.
 fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
+    check_outcome(leg, s, opts);
+    check_stages(s);
+}
+
+/// The invariants of any solution, also one built from a hand-driven [`shooting::Shooter`].
+fn check_outcome(leg: &Leg, s: &Solution, opts: &SolveOptions) {
     let (miss, vf) = repropagate(leg, &s.v0);
     assert!(
         (miss - s.miss_km).abs() <= 1e-9 * (1.0 + miss),
@@ -59,20 +66,17 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
         assert!(!s.impact);
     }
     if s.converged {
-        // A converged solution carries a message only to warn: an impact, a missing or
-        // out-of-range network, or fast's hand-overs between its stages.
-        let note = s.message.as_deref().unwrap_or("");
-        assert!(
-            s.message.is_none()
-                || s.impact
-                || note.contains("network")
-                || note.contains("fell back")
-                || note.contains("continued with")
-                || note.contains("searched the transfer plane")
-                || note.contains("started from"),
-            "{:?}",
-            s.message
+        // A converged solution carries a message only to warn (a missing or out-of-range
+        // network) or to tell fast's hand-overs between its stages.
+        assert_eq!(
+            s.message.is_some(),
+            !s.notes.is_empty() || s.stages.len() > 1,
+            "{:?} {:?}",
+            s.message,
+            s.stages
         );
+        let last = s.stages.last().expect("a converged solve ran a stage");
+        assert_eq!(last.outcome, Outcome::Converged, "{:?}", s.stages);
     } else {
         assert!(s.message.is_some());
     }
@@ -110,6 +114,48 @@ fn check_invariants(leg: &Leg, s: &Solution, opts: &SolveOptions) {
         s.miss_km
     );
     check_counters(s);
+}
+
+/// The stages each method runs, and their costs within the solution's.
+fn check_stages(s: &Solution) {
+    let sum = |f: fn(&StageRun) -> usize| s.stages.iter().map(f).sum::<usize>();
+    assert!(sum(|r| r.iterations) <= s.iterations, "{:?}", s.stages);
+    assert!(sum(|r| r.propagations) <= s.propagations, "{:?}", s.stages);
+    assert!(sum(|r| r.stm_propagations) <= s.stm_propagations);
+    assert!(sum(|r| r.kepler_solves) <= s.kepler_solves);
+    let stages: Vec<Stage> = s.stages.iter().map(|r| r.stage).collect();
+    let fd = JacobianKind::ForwardDifference;
+    match s.method {
+        _ if s.stages.is_empty() => assert_eq!(s.status, Status::Impact, "no stage ran"),
+        Method::Sn => assert_eq!(
+            stages,
+            [Stage::Newton {
+                from: StartPoint::Keplerian,
+                jacobian: fd
+            }]
+        ),
+        Method::Dnn => assert!(
+            matches!(
+                stages[..],
+                [Stage::Newton {
+                    from: StartPoint::Network | StartPoint::Keplerian,
+                    jacobian: JacobianKind::ForwardDifference
+                }]
+            ),
+            "{stages:?}"
+        ),
+        Method::Hl => assert_eq!(stages, [Stage::Homotopy]),
+        Method::Fast => {
+            assert!(
+                matches!(stages[0], Stage::VirtualTarget { .. }),
+                "{stages:?}"
+            );
+            // Every stage but the last handed over (or, the plane search, passed its planes on).
+            for r in &s.stages[..s.stages.len() - 1] {
+                assert!(!r.outcome.converged(), "{:?}", s.stages);
+            }
+        }
+    }
 }
 
 /// The per-method propagation and Keplerian-solve counts, and the timing.
@@ -471,11 +517,11 @@ fn degenerate_plane_needs_a_normal_and_is_solvable_with_one() {
             if method == Method::Sn || hl_must_converge {
                 assert!(s.converged, "{method}: {:?}", s.message);
             } else {
-                assert!(
-                    s.converged || s.message.as_deref().unwrap().contains("stalled"),
-                    "{:?}",
-                    s.message
+                let stalled = matches!(
+                    s.stages.last().map(|r| &r.outcome),
+                    Some(Outcome::Stopped(Stop::HomotopyStalled { .. }))
                 );
+                assert!(s.converged || stalled, "{:?}", s.stages);
             }
         }
     }
@@ -501,12 +547,19 @@ fn iteration_cap_reports_non_convergence_with_the_residual() {
         check_invariants(&case.leg, &s, &opts);
         assert!(!s.converged);
         assert_eq!(s.iterations, 1);
-        let msg = s.message.clone().unwrap();
-        assert!(
-            msg.contains("iteration cap (1)") && msg.contains("residual"),
-            "{method}: {msg}"
+        let last = &s.stages.last().unwrap().outcome;
+        assert_eq!(
+            *last,
+            Outcome::Stopped(Stop::CapReached { cap: 1 }),
+            "{method}"
         );
-        assert!(msg.contains(&s.miss_km.to_string()), "{msg}");
+        // Cause first, with the residual.
+        let msg = s.message.clone().unwrap();
+        let verdict = format!(
+            "not converged: reached the iteration cap (1) with residual {} km",
+            s.miss_km
+        );
+        assert!(msg.starts_with(&verdict), "{method}: {msg}");
         let (miss, _) = repropagate(&case.leg, &s.v0);
         assert_eq!(miss, s.miss_km);
     }
@@ -679,6 +732,14 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
             "{oop} km"
         );
     }
+    let searched = sh.iterations;
+    sh.begin(Stage::Newton {
+        from: StartPoint::Plane {
+            index: 1,
+            psi_deg: starts[0].psi_rad.to_degrees(),
+        },
+        jacobian: JacobianKind::VelocityPartials,
+    });
     let stop = sh.newton(
         starts[0].v0,
         shooting::Jacobian::VelocityPartials,
@@ -687,14 +748,33 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
     assert_eq!(stop, shooting::Stop::Converged);
     let s = sh.finish(Method::Fast, c.v0_kepler, starts[0].v0, stop);
     assert!(s.converged);
-    check_invariants(leg, &s, &opts);
+    assert_eq!(s.stages.len(), 1);
+    assert_eq!(s.stages[0].outcome, Outcome::Converged);
+    assert_eq!(s.stages[0].iterations, s.iterations - searched);
+    check_outcome(leg, &s, &opts);
 
     let lib = ModelLibrary::builtin();
     let model = lib.get("jupiter").map(|m| &m.guess);
     let fast = solve_with_model(leg, Method::Fast, &opts, model).unwrap();
     check_invariants(leg, &fast, &opts);
     assert!(fast.converged);
-    let note = fast.message.unwrap_or_default();
-    assert!(note.contains("searched the transfer plane"), "{note}");
+    assert!(
+        fast.stages
+            .iter()
+            .any(|r| matches!(r.stage, Stage::PlaneSearch { planes } if planes > 0)),
+        "{:?}",
+        fast.stages
+    );
+    assert!(
+        matches!(
+            fast.stages.last().unwrap().stage,
+            Stage::Newton {
+                from: StartPoint::Plane { .. },
+                ..
+            }
+        ),
+        "{:?}",
+        fast.stages
+    );
     assert!(fast.iterations < 40, "{} iterations", fast.iterations);
 }

@@ -106,6 +106,8 @@ fn fake_solution(
         },
         message: (!converged)
             .then(|| format!("iteration cap of {iterations} reached; best miss {miss:.3e} km")),
+        stages: Vec::new(),
+        notes: Vec::new(),
     }
 }
 

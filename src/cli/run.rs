@@ -4,12 +4,12 @@
 //! `--json FILE` / `--csv FILE` write every number (atomically). Legs with problems are
 //! reported and the others solved; the exit status is non-zero when a leg had a problem.
 
-use super::output::{json_vec, print_text};
+use super::output::print_text;
 use super::parse;
 use super::scenario_arg::load_scenario;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
-use crate::solve::{Method, Status};
+use crate::solve::{Method, SolutionReport, Status};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
@@ -196,6 +196,17 @@ fn issue_json(i: &Issue) -> serde_json::Value {
     })
 }
 
+/// One solved variant of a leg in `run --json`: the solution's report and the leg's Δv.
+#[derive(serde::Serialize)]
+struct VariantReport<'a> {
+    revs: u32,
+    #[serde(flatten)]
+    solution: SolutionReport<'a>,
+    dv_departure_km_s: Option<f64>,
+    dv_arrival_km_s: Option<f64>,
+    dv_total_km_s: Option<f64>,
+}
+
 fn report_json(
     name: &str,
     body: &str,
@@ -210,27 +221,14 @@ fn report_json(
                 .variants
                 .iter()
                 .map(|v| match &v.solution {
-                    Ok(s) => serde_json::json!({
-                        "revs": v.leg.revs,
-                        "branch": v.leg.branch.to_string(),
-                        "converged": s.converged,
-                        "status": s.status,
-                        "impact": s.impact,
-                        "min_radius_km": s.min_radius_km,
-                        "reached": s.reached,
-                        "v0": json_vec(&s.v0),
-                        "vf": json_vec(&s.vf),
-                        "miss_km": s.miss_km,
-                        "integration_error_km": s.integration_error_km,
-                        "iterations": s.iterations,
-                        "propagations": s.propagations,
-                        "stm_propagations": s.stm_propagations,
-                        "seconds": s.seconds,
-                        "dv_departure_km_s": v.dv_departure_km_s,
-                        "dv_arrival_km_s": v.dv_arrival_km_s,
-                        "dv_total_km_s": v.dv_total_km_s,
-                        "message": s.message,
-                    }),
+                    Ok(s) => serde_json::to_value(VariantReport {
+                        revs: v.leg.revs,
+                        solution: SolutionReport::from(s),
+                        dv_departure_km_s: v.dv_departure_km_s,
+                        dv_arrival_km_s: v.dv_arrival_km_s,
+                        dv_total_km_s: v.dv_total_km_s,
+                    })
+                    .expect("a variant report serializes"),
                     Err(e) => serde_json::json!({
                         "revs": v.leg.revs,
                         "branch": v.leg.branch.to_string(),

@@ -1,10 +1,10 @@
 //! `j2lambert solve`: one J2-perturbed Lambert leg, by one or every method, on one or both
 //! branches.
 
-use super::output::{fmt_vec, json_vec, print_json, print_text};
+use super::output::{fmt_vec, print_json, print_text};
 use super::parse;
 use crate::kepler::Branch;
-use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve_with_model};
+use crate::solve::{Leg, Solution, SolutionReport, SolveOptions, branches_for, solve_with_model};
 
 /// Arguments of `j2lambert solve`.
 #[derive(clap::Args, Debug)]
@@ -41,30 +41,9 @@ pub struct Args {
     pub models: super::models::ModelArgs,
 }
 
-/// The JSON of one solution (the `solve --json` contract).
+/// The JSON of one solution (the `solve --json` contract, [`SolutionReport`]).
 pub fn solution_json(s: &Solution) -> serde_json::Value {
-    serde_json::json!({
-        "method": s.method.to_string(),
-        "branch": s.branch.to_string(),
-        "converged": s.converged,
-        "status": s.status,
-        "v0": json_vec(&s.v0),
-        "vf": json_vec(&s.vf),
-        "miss_km": s.miss_km,
-        "integration_error_km": s.integration_error_km,
-        "reached": s.reached,
-        "iterations": s.iterations,
-        "propagations": s.propagations,
-        "stm_propagations": s.stm_propagations,
-        "kepler_solves": s.kepler_solves,
-        "seconds": s.seconds,
-        "min_radius_km": s.min_radius_km,
-        "impact": s.impact,
-        "kepler_v0": json_vec(&s.kepler_v0),
-        "guess_v0": json_vec(&s.guess_v0),
-        "residual_history": s.residual_history,
-        "message": s.message,
-    })
+    serde_json::to_value(SolutionReport::from(s)).expect("a solution report serializes")
 }
 
 pub fn run(args: &Args) -> anyhow::Result<()> {

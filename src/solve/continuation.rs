@@ -12,7 +12,7 @@
 //! any other.
 
 use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter, Stop};
-use super::{Leg, Method, Solution, SolveOptions};
+use super::{Leg, Method, Outcome, Solution, SolveOptions, Stage, StageRun};
 use crate::Vector3;
 use std::time::Instant;
 
@@ -79,6 +79,7 @@ pub fn solve(
     // The last stage was the leg itself: one more propagation verifies its solution.
     let mut sh = Shooter::new(leg, opts);
     let stop = sh.newton(v, fd, 0);
+    let stop_of_last = stop.clone();
     let mut sol = sh.finish(Method::Fast, kepler_v0, kepler_v0, stop);
     sol.propagations += spent.propagations;
     sol.stm_propagations += spent.stm_propagations;
@@ -87,5 +88,17 @@ pub fn solve(
     history.extend(&sol.residual_history);
     sol.residual_history = history;
     sol.seconds = started.elapsed().as_secs_f64();
+    sol.stages = vec![StageRun {
+        stage: Stage::Continuation,
+        iterations: sol.iterations,
+        propagations: sol.propagations,
+        stm_propagations: sol.stm_propagations,
+        kepler_solves: sol.kepler_solves,
+        outcome: if sol.converged {
+            Outcome::Converged
+        } else {
+            Outcome::Stopped(stop_of_last)
+        },
+    }];
     Some(sol)
 }

@@ -7,9 +7,9 @@
 //! one network evaluation. Without a model for the leg's body it starts from the Keplerian
 //! guess, which makes it `sn`, and says so in the message.
 
-use super::guess::{network_start, with_note};
+use super::guess::network_start;
 use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter};
-use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use super::{JacobianKind, Leg, Method, Solution, SolveError, SolveOptions, Stage, StartPoint};
 use crate::learn::igg::GuessModel;
 
 /// Iteration cap when none is given (Yang et al. 2022, Table 5).
@@ -26,10 +26,19 @@ pub fn solve(
     if let Some(stop) = sh.impact.clone() {
         return Ok(sh.finish(Method::Dnn, kep.v0, kep.v0, stop));
     }
+    let newton_from = |from| Stage::Newton {
+        from,
+        jacobian: JacobianKind::ForwardDifference,
+    };
+    sh.begin(newton_from(StartPoint::Network));
     let start = match network_start(&mut sh, kep.v0, model, opts.propagation) {
         Ok(s) => s,
         Err(stop) => return Ok(sh.finish(Method::Dnn, kep.v0, kep.v0, stop)),
     };
+    if start.v0 == kep.v0 {
+        sh.restage(newton_from(StartPoint::Keplerian));
+    }
+    sh.notes.extend(start.note);
     let stop = sh.newton(
         start.v0,
         Jacobian::ForwardDifference {
@@ -37,7 +46,5 @@ pub fn solve(
         },
         opts.cap(Method::Dnn),
     );
-    let mut sol = sh.finish(Method::Dnn, kep.v0, start.v0, stop);
-    sol.message = with_note(sol.message, start.note);
-    Ok(sol)
+    Ok(sh.finish(Method::Dnn, kep.v0, start.v0, stop))
 }

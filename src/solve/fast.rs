@@ -46,10 +46,14 @@
 //!    solution; if even that fails, `hl`'s damped homotopy, then J2 continuation
 //!    ([`super::continuation`]). Each hand-over is said in the message.
 
-use super::guess::{corrected_start, usable_model, with_note};
+use super::guess::{corrected_start, usable_model};
 use super::plane_search::plane_starts;
 use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop, loosened};
-use super::{Leg, Method, Solution, SolveError, SolveOptions, Status};
+use super::stage::compose;
+use super::{
+    Handover, JacobianKind, Leg, Method, Outcome, Solution, SolveError, SolveOptions, Stage,
+    StartPoint, Status,
+};
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::learn::igg::GuessModel;
@@ -121,6 +125,13 @@ pub fn solve(
         return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
     }
     let full_turn = full_turn_start(leg, &kep.v0);
+    sh.begin(Stage::VirtualTarget {
+        from: if full_turn.is_some() {
+            StartPoint::FullTurn
+        } else {
+            StartPoint::Keplerian
+        },
+    });
     sh.iteration_propagation = loosened(&opts.propagation, FIRST_REL_TOL);
     let mut first = sh.evaluate(full_turn.unwrap_or(kep.v0));
     // A miss not far above this propagation's own error (J2 = 0, or a tiny J2 effect) says
@@ -139,38 +150,27 @@ pub fn solve(
     let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
     let cap = opts.cap(Method::Fast);
     let vt = if full_turn.is_some() {
-        Err(
-            "rf lies on r0's ray (a 360-degree transfer, whose Keplerian solution is a radial \
-             line): started from the orbit of period tof / (N + 1) tangential at r0"
-                .to_string(),
-        )
+        Err(Handover::FullTurn)
     } else if plane_swings(leg, first.miss_km) {
-        Err(
-            "r0 and rf are nearly (anti-)parallel, where the virtual target swings the transfer \
-             plane"
-                .to_string(),
-        )
+        Err(Handover::PlaneSwings)
     } else {
         virtual_target(&mut sh, first.clone(), cap)
     };
-    let (stop, fallback) = match vt {
-        Ok(stop) => (stop, None),
-        // With a normal the leg names its plane (an exactly 180/360-degree leg needs one):
-        // searching other planes would solve another leg.
-        Err(why)
-            if full_turn.is_none()
-                && leg.normal.is_none()
-                && near_degenerate(leg, first.miss_km) =>
-        {
-            match plane_newton(&mut sh, cap) {
-                Some(note) => (Stop::Converged, Some(format!("{why}: {note}"))),
-                None => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
+    let stop = match vt {
+        Ok(stop) => stop,
+        Err(why) => {
+            sh.end(Outcome::HandedOver(why));
+            // With a normal the leg names its plane (an exactly 180/360-degree leg needs one):
+            // searching other planes would solve another leg.
+            let search =
+                full_turn.is_none() && leg.normal.is_none() && near_degenerate(leg, first.miss_km);
+            match search.then(|| plane_newton(&mut sh, cap)).flatten() {
+                Some(stop) => stop,
+                None => broyden_chain(&mut sh, model, &kep.v0, &first, full_turn, cap),
             }
         }
-        Err(why) => broyden_chain(&mut sh, leg, model, &kep.v0, &first, full_turn, cap, why),
     };
-    let mut sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
-    sol.message = with_note(sol.message, fallback);
+    let sol = sh.finish(Method::Fast, kep.v0, kep.v0, stop);
     // An impact seen by the iteration gets one more road, hl's (one seen from the Keplerian
     // solution returned above, before any propagation).
     if !sol.converged {
@@ -180,45 +180,53 @@ pub fn solve(
 }
 
 /// Newton (exact Jacobian, at the leg's tolerance) from each plane of [`plane_starts`] in
-/// turn, at most [`PLANE_TRIES`] of them, [`PLANE_NEWTON_CAP`] iterations each; `Some(note)`
-/// when one converged.
-fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<String> {
+/// turn, at most [`PLANE_TRIES`] of them, [`PLANE_NEWTON_CAP`] iterations each;
+/// `Some(Stop::Converged)` when one converged (its stage left open for the finish).
+fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<Stop> {
+    sh.begin(Stage::PlaneSearch { planes: 0 });
     let starts = plane_starts(sh);
+    sh.restage(Stage::PlaneSearch {
+        planes: starts.len(),
+    });
+    sh.end(Outcome::Done);
     sh.iteration_propagation = sh.opts.propagation;
     for (k, start) in starts.iter().take(PLANE_TRIES).enumerate() {
         if sh.iterations >= cap {
             break;
         }
         let run_cap = (sh.iterations + PLANE_NEWTON_CAP).min(cap);
-        if sh.newton(start.v0, Jacobian::VelocityPartials, run_cap) == Stop::Converged {
-            return Some(format!(
-                "searched the transfer plane ({} planes with no out-of-plane miss): Newton \
-                 converged from plane {} of them, {:.1} deg from the reference plane",
-                starts.len(),
-                k + 1,
-                start.psi_rad.to_degrees()
-            ));
+        sh.begin(Stage::Newton {
+            from: StartPoint::Plane {
+                index: k + 1,
+                psi_deg: start.psi_rad.to_degrees(),
+            },
+            jacobian: JacobianKind::VelocityPartials,
+        });
+        let stop = sh.newton(start.v0, Jacobian::VelocityPartials, run_cap);
+        if stop == Stop::Converged {
+            return Some(stop);
         }
+        sh.end_with(&stop);
     }
     None
 }
 
 /// The fallbacks after the virtual target: Broyden on v0 from the best iterate, then Newton
 /// from the best, the network's guess and the Keplerian solution ([`broyden`], [`fall_back`]).
-#[allow(clippy::too_many_arguments)]
 fn broyden_chain(
     sh: &mut Shooter,
-    leg: &Leg,
     model: Option<&GuessModel>,
     kepler_v0: &Vector3<f64>,
     first: &Iterate,
     full_turn: Option<Vector3<f64>>,
     cap: usize,
-    why: String,
-) -> (Stop, Option<String>) {
-    let (from, expected) = sh
+) -> Stop {
+    let leg = sh.leg;
+    let (from, expected, point) = sh
         .best()
-        .map_or((*kepler_v0, first.miss_km), |b| (b.v0, b.miss_km));
+        .map_or((*kepler_v0, first.miss_km, StartPoint::Keplerian), |b| {
+            (b.v0, b.miss_km, StartPoint::Best)
+        });
     let network = network_fallback(leg, model, *kepler_v0, first);
     // Degenerate geometry makes Newton converge slowly (a nearly singular Jacobian): let its
     // runs take the whole cap there.
@@ -237,9 +245,8 @@ fn broyden_chain(
             Jacobian::VelocityPartials
         },
     };
-    let (stop, note) = broyden(sh, from, expected, cap, restarts);
-    let note = with_note(Some(format!("{why}: continued with Broyden")), note);
-    (stop, note)
+    sh.begin(Stage::Broyden { from: point });
+    broyden(sh, (from, point), expected, cap, restarts)
 }
 
 /// The network's guess from the Keplerian iterate's miss (no extra propagation), as a
@@ -342,8 +349,8 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
     };
     let hl = super::hl::solve(leg, opts).ok();
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
-    let (h, how) = match hl.filter(|h| h.converged) {
-        Some(h) => (h, "fell back to hl from the Keplerian solution"),
+    let h = match hl.filter(|h| h.converged) {
+        Some(h) => h,
         // After fast's own roads headed through the body, hl still runs (it found a Mars
         // N = 7 reference leg's solution above the surface), and J2 continuation only near
         // 180/360 degrees (where it found a random Saturn N = 15 leg's; elsewhere it cost fast
@@ -354,16 +361,17 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         None => {
             let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
             match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
-                Some(c) if c.converged => (
-                    c,
-                    "hl failed too: solved by J2 continuation from the Keplerian solution",
-                ),
+                Some(c) if c.converged => c,
                 _ => return spent(failed),
             }
         }
     };
     let mut residual_history = failed.residual_history;
     residual_history.extend(&h.residual_history);
+    let mut stages = failed.stages;
+    stages.extend(h.stages.iter().cloned());
+    let mut notes = failed.notes;
+    notes.extend(h.notes.iter().cloned());
     Solution {
         method: Method::Fast,
         iterations: failed.iterations + h.iterations,
@@ -374,13 +382,9 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         seconds: failed.seconds + h.seconds,
         residual_history,
         guess_v0: failed.guess_v0,
-        message: with_note(
-            h.message.clone(),
-            Some(format!(
-                "fast's corrections stopped at {} km: {how}",
-                failed.miss_km
-            )),
-        ),
+        message: compose(None, &notes, &stages),
+        stages,
+        notes,
         ..h
     }
 }
@@ -410,14 +414,14 @@ fn tolerance_for(
 /// guess itself), each iterate is propagated at the tolerance its expected miss needs, and the
 /// aim moves against the deviation. Ok(Converged) when verified at the leg's tolerance; Err(why)
 /// to hand over to [`broyden`] when the miss stops contracting or the aim becomes infeasible.
-fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, String> {
+fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, Handover> {
     let leg = sh.leg;
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
     let scale = error_scale_km(leg);
     let (mut aim, _) =
         crate::kepler::propagate_kepler(leg.body.mu_km3_s2, &leg.r0, &first.v0, leg.tof_s)
-            .map_err(|e| format!("no two-body arrival for the start ({e})"))?;
+            .map_err(|error| Handover::NoTwoBodyArrival { error })?;
     let mut v = first.v0;
     let mut expected = first.miss_km;
     let mut last_miss = f64::INFINITY;
@@ -432,11 +436,9 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
             None => {
                 sh.iteration_propagation = tolerance_for(&full, expected, scale);
                 let at_full = sh.iteration_propagation == full;
-                let mut it = measure(sh, v)
-                    .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
+                let mut it = measure(sh, v).map_err(Handover::IterateFailed)?;
                 if it.miss_km < REMEASURE_BELOW * expected && !at_full {
-                    it = remeasure(sh, &it, scale)
-                        .map_err(|s| format!("a virtual-target iterate ended in {}", s.reason()))?;
+                    it = remeasure(sh, &it, scale).map_err(Handover::IterateFailed)?;
                 }
                 sh.record(it.miss_km);
                 it
@@ -458,9 +460,7 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
         }
         let ratio = it.miss_km / last_miss;
         if ratio > VT_MAX_RATIO {
-            return Err(format!(
-                "the virtual-target iteration contracted only by {ratio:.2}"
-            ));
+            return Err(Handover::Contracted { ratio });
         }
         if let Some((prev_aim, prev_dev)) = last {
             let da = aim - prev_aim;
@@ -478,7 +478,7 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
         aim += step;
         v = sh
             .lambert(&aim)
-            .map_err(|e| format!("the moved aim point has no Keplerian solution ({e})"))?
+            .map_err(|error| Handover::AimInfeasible { error })?
             .v0;
         let ratio = if last_miss.is_finite() {
             ratio.max(1e-3)
@@ -489,18 +489,18 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
         last_miss = it.miss_km;
         sh.iterations += 1;
     }
-    Err(format!("{VT_CAP} virtual-target iterations"))
+    Err(Handover::VirtualTargetCap { iterations: VT_CAP })
 }
 
-/// Broyden iteration from `v_start`; returns why it stopped and, if it fell back to
-/// Newton, a note saying so.
+/// Broyden iteration from `v_start` (in the open Broyden stage); returns why the solve's
+/// iteration stopped, after the Newton fallbacks when it handed over to them.
 fn broyden(
     sh: &mut Shooter,
-    v_start: Vector3<f64>,
+    (v_start, start_point): (Vector3<f64>, StartPoint),
     first_expected_km: f64,
     cap: usize,
     restarts: Restarts,
-) -> (Stop, Option<String>) {
+) -> Stop {
     let full = sh.opts.propagation;
     let tol_km = sh.opts.tol_km;
     let scale = error_scale_km(sh.leg);
@@ -509,13 +509,17 @@ fn broyden(
     sh.iteration_propagation = tolerance_for(&full, first_expected_km, scale);
     let (mut first, mut jac) = match sh.evaluate_with_partials(v_start) {
         Ok(x) => x,
-        Err(_) => return fall_back(sh, v_start, cap, "the first propagation failed", &restarts),
+        Err(_) => {
+            let why = Handover::FirstPropagationFailed;
+            return fall_back(sh, (v_start, start_point), cap, why, &restarts);
+        }
     };
     if first.miss_km < 0.3 * first_expected_km {
         match remeasure(sh, &first, scale) {
             Ok(it) => first = it,
             Err(_) => {
-                return fall_back(sh, v_start, cap, "the first propagation failed", &restarts);
+                let why = Handover::FirstPropagationFailed;
+                return fall_back(sh, (v_start, start_point), cap, why, &restarts);
             }
         }
     }
@@ -527,13 +531,14 @@ fn broyden(
     let mut expected;
     loop {
         if cur.settled(tol_km) == Some(true) {
-            return (Stop::Converged, None);
+            return Stop::Converged;
         }
         if sh.iterations >= cap {
-            return (Stop::CapReached { cap }, None);
+            return Stop::CapReached { cap };
         }
+        let latest = (cur.v0, StartPoint::Latest);
         if sh.iterations >= BROYDEN_CAP.min(cap) {
-            return fall_back(sh, cur.v0, cap, "Broyden iteration cap", &restarts);
+            return fall_back(sh, latest, cap, Handover::BroydenCap, &restarts);
         }
         let mut v = if cur.miss_km < tol_km && cur.verified.is_none() {
             // Met the tolerance at a loose propagation: verify at the leg's tolerance.
@@ -549,8 +554,8 @@ fn broyden(
                 if cur.miss_km > 0.5 * p.miss_km {
                     stalls += 1;
                     if stalls > MAX_STALLS {
-                        let best = sh.best().map_or(cur.v0, |b| b.v0);
-                        return fall_back(sh, best, cap, "slow Broyden progress", &restarts);
+                        let best = best_or(sh, latest);
+                        return fall_back(sh, best, cap, Handover::SlowProgress, &restarts);
                     }
                 }
             }
@@ -564,10 +569,10 @@ fn broyden(
                 cur.v0 + last_step
             } else {
                 let Some(step) = jac.lu().solve(&(-cur.deviation)) else {
-                    return fall_back(sh, cur.v0, cap, "singular Broyden Jacobian", &restarts);
+                    return fall_back(sh, latest, cap, Handover::SingularJacobian, &restarts);
                 };
                 if !step.iter().all(|c| c.is_finite()) {
-                    return fall_back(sh, cur.v0, cap, "non-finite Broyden step", &restarts);
+                    return fall_back(sh, latest, cap, Handover::NonFiniteStep, &restarts);
                 }
                 let ratio = prev
                     .as_ref()
@@ -591,12 +596,12 @@ fn broyden(
                 Ok(it) => break it,
                 // Heading for an arc through the body: the next start, not a smaller step.
                 Err(Stop::Impact { .. }) => {
-                    let best = sh.best().map_or(cur.v0, |b| b.v0);
-                    let why = "an iterate headed through the body";
+                    let best = best_or(sh, (cur.v0, StartPoint::Latest));
+                    let why = Handover::HeadedThroughBody;
                     return fall_back(sh, best, cap, why, &restarts);
                 }
                 // A failed trial (e.g. an arc through the centre): back off towards cur.
-                Err(stop) if stalls >= MAX_STALLS => return (stop, None),
+                Err(stop) if stalls >= MAX_STALLS => return stop,
                 Err(_) => {
                     stalls += 1;
                     last_step *= 0.5;
@@ -607,6 +612,11 @@ fn broyden(
         sh.record(it.miss_km);
         prev = Some(std::mem::replace(&mut cur, it));
     }
+}
+
+/// The best iterate's velocity, or `otherwise` when there is none.
+fn best_or(sh: &Shooter, otherwise: (Vector3<f64>, StartPoint)) -> (Vector3<f64>, StartPoint) {
+    sh.best().map_or(otherwise, |b| (b.v0, StartPoint::Best))
 }
 
 /// Propagates `v` at the iteration's settings; at the leg's own (the expected miss is below
@@ -643,33 +653,41 @@ struct Restarts {
 /// from the Keplerian solution (`sn`'s start, with the exact Jacobian).
 fn fall_back(
     sh: &mut Shooter,
-    from: Vector3<f64>,
+    (from, point): (Vector3<f64>, StartPoint),
     cap: usize,
-    why: &str,
+    why: Handover,
     restarts: &Restarts,
-) -> (Stop, Option<String>) {
+) -> Stop {
+    sh.end(Outcome::HandedOver(why));
     sh.iteration_propagation = sh.opts.propagation;
-    let after = sh.iterations;
     // On ordinary legs the exact Jacobian costs ~1.8 propagations per iteration against
     // forward differences' 4 (measured on the default bench: fast's mean time 0.27-0.37 of
     // sn's instead of 0.28-0.40).
     let jacobian = restarts.jacobian;
+    let newton = |from| Stage::Newton {
+        from,
+        jacobian: match jacobian {
+            Jacobian::ForwardDifference { .. } => JacobianKind::ForwardDifference,
+            Jacobian::VelocityPartials => JacobianKind::VelocityPartials,
+        },
+    };
     // Each Newton run gets a bounded share of the cap: one that has not converged in
     // NEWTON_RUN_CAP iterations is wandering, and the next start (or hl) does better.
     let run_cap = |sh: &Shooter| (sh.iterations + restarts.run_cap).min(cap);
+    sh.begin(newton(point));
     let mut stop = sh.newton(from, jacobian, run_cap(sh));
-    let mut note = format!("{why}: fell back to Newton after {after} Broyden iterations");
     let starts = [
-        (restarts.network, "the network's guess"),
-        (Some(restarts.kepler_v0), "the Keplerian solution"),
+        (restarts.network, StartPoint::Network),
+        (Some(restarts.kepler_v0), StartPoint::Keplerian),
     ];
-    for (start, name) in starts {
+    for (start, point) in starts {
         let Some(start) = start else { continue };
         if stop == Stop::Converged || start == from || sh.iterations >= cap {
             break;
         }
+        sh.end_with(&stop);
+        sh.begin(newton(point));
         stop = sh.newton(start, jacobian, run_cap(sh));
-        note += &format!(", restarted it from {name}");
     }
-    (stop, Some(note))
+    stop
 }

@@ -4,6 +4,7 @@
 
 use super::Leg;
 use super::shooting::{Shooter, Stop};
+use super::stage::Note;
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::learn::features::GuessContext;
@@ -12,28 +13,23 @@ use crate::learn::igg::{GuessModel, prior_velocity};
 /// A starting velocity and, when it is not the network's, why.
 pub struct Start {
     pub v0: Vector3<f64>,
-    /// A note for the solution's message (no model, body mismatch, leg outside the model's
-    /// training box, no usable guess).
-    pub note: Option<String>,
+    /// A note for the solution (no model, body mismatch, leg outside the model's training
+    /// box, no usable guess).
+    pub note: Option<Note>,
 }
 
 /// The model to use for `leg`, or the note that says why there is none.
-pub fn usable_model<'m>(
-    leg: &Leg,
-    model: Option<&'m GuessModel>,
-) -> Result<&'m GuessModel, String> {
+pub fn usable_model<'m>(leg: &Leg, model: Option<&'m GuessModel>) -> Result<&'m GuessModel, Note> {
     let Some(model) = model else {
-        return Err(format!(
-            "no network for body {}: started from the Keplerian guess",
-            leg.body.name
-        ));
+        return Err(Note::NoNetwork {
+            body: leg.body.name.clone(),
+        });
     };
     if !model.matches_body(&leg.body) {
-        return Err(format!(
-            "the {} network was trained for other constants than body {}: started from the \
-             Keplerian guess",
-            model.body.name, leg.body.name
-        ));
+        return Err(Note::NetworkForOtherBody {
+            model: model.body.name.clone(),
+            body: leg.body.name.clone(),
+        });
     }
     Ok(model)
 }
@@ -99,24 +95,15 @@ pub fn corrected_start(
     };
     let mut note = None;
     if !model.in_training_range(&leg.r0, &v_d, leg.tof_s) {
-        note = Some(format!(
-            "the leg lies outside the {} network's training ranges: its guess may be poor",
-            model.body.name
-        ));
+        note = Some(Note::OutsideTraining {
+            model: model.body.name.clone(),
+        });
     }
     match model.correction(&ctx) {
         Some(dv) => Start { v0: v_d + dv, note },
         None => Start {
             v0: v_d,
-            note: Some("the network gave no usable guess: started from the Keplerian guess".into()),
+            note: Some(Note::NoUsableGuess),
         },
-    }
-}
-
-/// Appends a note to a solution message (keeping any existing one).
-pub fn with_note(message: Option<String>, note: Option<String>) -> Option<String> {
-    match (message, note) {
-        (Some(m), Some(n)) => Some(format!("{m}; {n}")),
-        (m, n) => m.or(n),
     }
 }

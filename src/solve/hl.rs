@@ -64,8 +64,8 @@
 //! (so it is non-increasing). The returned v0 is the accepted iterate's (the best one). The
 //! solution keeps the leg's branch.
 
-use super::shooting::{Iterate, Shooter, Stop};
-use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use super::shooting::{Iterate, Shooter, Stop, TrialFailure};
+use super::{Leg, Method, Solution, SolveError, SolveOptions, Stage};
 
 /// Iteration cap when none is given (Yang et al. 2022, Table 5).
 pub const MAX_ITERATIONS: usize = 10_000;
@@ -117,6 +117,7 @@ pub fn solve_with(
     if let Some(stop) = sh.impact.clone() {
         return Ok(sh.finish(Method::Hl, kep.v0, kep.v0, stop));
     }
+    sh.begin(Stage::Homotopy);
     let stop = match sh.evaluate(kep.v0) {
         Ok(start) => {
             sh.record(start.miss_km);
@@ -134,7 +135,7 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
     let mut lambda = (schedule.first_shift * sh.leg.rf.norm() / cur.miss_km)
         .min(schedule.initial)
         .min(schedule.max);
-    let mut last_failure: Option<String> = None;
+    let mut last_failure: Option<TrialFailure> = None;
     loop {
         if cur.miss_km < tol {
             match sh.confirm(&mut cur) {
@@ -156,14 +157,10 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
                     Trial::Accepted
                 }
                 Ok(_) => Trial::Rejected,
-                Err(Stop::Propagation(e)) => {
-                    Trial::Failed(format!("the trial's propagation failed: {e}"))
-                }
+                Err(Stop::Propagation(e)) => Trial::Failed(TrialFailure::Propagation(e)),
                 Err(stop) => return stop,
             },
-            Err(e) => Trial::Failed(format!(
-                "moving the aim point made the Keplerian problem unsolvable: {e}"
-            )),
+            Err(e) => Trial::Failed(TrialFailure::Kepler(e)),
         };
         match outcome {
             Trial::Accepted => lambda = (lambda * schedule.grow).min(schedule.max),
@@ -178,16 +175,10 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
         }
         sh.record(cur.miss_km);
         if lambda < schedule.min {
-            let why = match &last_failure {
-                Some(e) => format!(
-                    "homotopy stalled: every trial down to a fraction {lambda:e} failed ({e})"
-                ),
-                None => format!(
-                    "homotopy stalled: no fraction of the deviation down to {lambda:e} reduces \
-                     the miss"
-                ),
+            return Stop::HomotopyStalled {
+                fraction: lambda,
+                failure: last_failure,
             };
-            return Stop::Other(why);
         }
     }
 }
@@ -199,5 +190,5 @@ enum Trial {
     /// It was propagated but did not reduce the miss.
     Rejected,
     /// Its Keplerian problem had no solution, or its propagation failed: why.
-    Failed(String),
+    Failed(TrialFailure),
 }

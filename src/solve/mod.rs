@@ -47,11 +47,15 @@ pub mod guess;
 pub mod hl;
 pub mod leg;
 pub mod plane_search;
+pub mod report;
 pub mod shooting;
 pub mod sn;
+pub mod stage;
 pub mod verify;
 
 pub use leg::{Leg, LegError, MAX_REVS, branches_for};
+pub use report::SolutionReport;
+pub use stage::{Handover, JacobianKind, Note, Outcome, Stage, StageReport, StageRun, StartPoint};
 pub use verify::{Family, Verified};
 
 use crate::Vector3;
@@ -249,6 +253,11 @@ pub struct Solution {
     /// propagation failure, homotopy stalled by infeasible Keplerian problems, ...); for a
     /// converged solution, `None` unless the arc passes below the surface (a warning).
     pub message: Option<String>,
+    /// The stages the solve went through, in order, with their costs and outcomes (the
+    /// message's hand-over chain is rendered from them).
+    pub stages: Vec<StageRun>,
+    /// Warnings about the start (why the network did not seed it).
+    pub notes: Vec<Note>,
 }
 
 /// Why a solve could not start.

@@ -29,6 +29,7 @@
 //!   and |rf| (the iterate has left the region of the problem; such arcs are hyperbolic escapes
 //!   or collisions, and going on only burns propagations).
 
+use super::stage::{Note, Outcome, Stage, StageRun, compose};
 use super::verify::{Verified, verification_options_from, verify};
 use super::{Leg, Method, Solution, SolveError, SolveOptions, Status, sig4};
 use crate::Vector3;
@@ -63,6 +64,14 @@ pub const DIVERGED_FACTOR: f64 = 100.0;
 
 /// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when
 /// that is looser: the settings of an inexact propagation.
+/// The outcome of a stage that ended with `stop`.
+pub fn outcome_of(stop: &Stop) -> Outcome {
+    match stop {
+        Stop::Converged => Outcome::Converged,
+        other => Outcome::Stopped(other.clone()),
+    }
+}
+
 pub fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
     let rel = rel_tol.max(full.rel_tol);
     PropagationOptions {
@@ -132,8 +141,12 @@ pub enum Stop {
     Singular,
     /// A propagation failed.
     Propagation(PropagationError),
-    /// A method-specific reason, already worded.
-    Other(String),
+    /// hl's homotopy stalled: no fraction of the deviation down to `fraction` reduced the miss
+    /// (`failure`: why the last trials failed, when they did).
+    HomotopyStalled {
+        fraction: f64,
+        failure: Option<TrialFailure>,
+    },
     /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
     /// radius) passes below that radius: the solution this iteration heads for is an impact.
     Impact {
@@ -162,7 +175,7 @@ impl Stop {
             Stop::NonFinite { what } => format!("a non-finite {what}"),
             Stop::Singular => "a singular Jacobian".into(),
             Stop::Propagation(e) => format!("a failed propagation ({e})"),
-            Stop::Other(s) => s.clone(),
+            Stop::HomotopyStalled { fraction, failure } => stalled(*fraction, failure),
             Stop::Impact { min_radius_km, .. } => {
                 format!(
                     "an arc through the body (minimum radius {} km)",
@@ -199,7 +212,10 @@ impl Stop {
             Stop::Propagation(e) => {
                 format!("not converged: {e}; best miss {best_miss_km} km")
             }
-            Stop::Other(s) => format!("not converged: {s}; best miss {best_miss_km} km"),
+            Stop::HomotopyStalled { fraction, failure } => format!(
+                "not converged: {}; best miss {best_miss_km} km",
+                stalled(*fraction, failure)
+            ),
             Stop::Impact {
                 min_radius_km,
                 limit_km,
@@ -222,6 +238,47 @@ impl Stop {
             ),
         }
     }
+}
+
+/// Why a homotopy trial failed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrialFailure {
+    /// Its propagation failed.
+    Propagation(PropagationError),
+    /// Moving the aim point made the Keplerian problem unsolvable.
+    Kepler(LambertError),
+}
+
+impl std::fmt::Display for TrialFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrialFailure::Propagation(e) => write!(f, "the trial's propagation failed: {e}"),
+            TrialFailure::Kepler(e) => write!(
+                f,
+                "moving the aim point made the Keplerian problem unsolvable: {e}"
+            ),
+        }
+    }
+}
+
+fn stalled(fraction: f64, failure: &Option<TrialFailure>) -> String {
+    match failure {
+        Some(e) => {
+            format!("homotopy stalled: every trial down to a fraction {fraction:e} failed ({e})")
+        }
+        None => format!(
+            "homotopy stalled: no fraction of the deviation down to {fraction:e} reduces the miss"
+        ),
+    }
+}
+
+/// Counters of a [`Shooter`] at the start of a stage.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counts {
+    iterations: usize,
+    propagations: usize,
+    stm_propagations: usize,
+    kepler_solves: usize,
 }
 
 /// Counted propagations and Lambert solves on one leg, with the best iterate seen.
@@ -254,6 +311,11 @@ pub struct Shooter<'a> {
     /// ([`Stop::Impact`]; the iteration that saw it ends, and fast goes on to its next start)
     /// or the Keplerian solution does ([`Stop::KeplerImpact`]; every method ends there).
     pub impact: Option<Stop>,
+    /// Warnings about the start (no usable network, ...), for the solution.
+    pub notes: Vec<Note>,
+    /// The stages ended so far ([`Shooter::begin`], [`Shooter::end`]).
+    pub stages: Vec<StageRun>,
+    open: Option<(Stage, Counts)>,
     best: Option<Iterate>,
     started: Instant,
 }
@@ -281,9 +343,58 @@ impl<'a> Shooter<'a> {
             iterations: 0,
             history: Vec::new(),
             impact: None,
+            notes: Vec::new(),
+            stages: Vec::new(),
+            open: None,
             best: None,
             started: Instant::now(),
         }
+    }
+
+    fn counts(&self) -> Counts {
+        Counts {
+            iterations: self.iterations,
+            propagations: self.propagations,
+            stm_propagations: self.stm_propagations,
+            kepler_solves: self.kepler_solves,
+        }
+    }
+
+    /// Opens a stage: what is counted from now until [`Shooter::end`] is its cost. A stage
+    /// still open is ended first as [`Outcome::Done`].
+    pub fn begin(&mut self, stage: Stage) {
+        if self.open.is_some() {
+            self.end(Outcome::Done);
+        }
+        self.open = Some((stage, self.counts()));
+    }
+
+    /// Renames the open stage (when its start is known only after its first propagation).
+    pub fn restage(&mut self, stage: Stage) {
+        if let Some((s, _)) = &mut self.open {
+            *s = stage;
+        }
+    }
+
+    /// Ends the open stage with `outcome` (nothing when none is open).
+    pub fn end(&mut self, outcome: Outcome) {
+        let Some((stage, at)) = self.open.take() else {
+            return;
+        };
+        let now = self.counts();
+        self.stages.push(StageRun {
+            stage,
+            iterations: now.iterations - at.iterations,
+            propagations: now.propagations - at.propagations,
+            stm_propagations: now.stm_propagations - at.stm_propagations,
+            kepler_solves: now.kepler_solves - at.kepler_solves,
+            outcome,
+        });
+    }
+
+    /// Ends the open stage with the outcome of `stop`.
+    pub fn end_with(&mut self, stop: &Stop) {
+        self.end(outcome_of(stop));
     }
 
     /// Sine of the leg's transfer angle.
@@ -603,6 +714,7 @@ impl<'a> Shooter<'a> {
         guess_v0: Vector3<f64>,
         stop: Stop,
     ) -> Solution {
+        self.end_with(&stop);
         let tol = self.opts.tol_km;
         let best = self.best.take();
         let verified: Result<(Vector3<f64>, Verified), (Vector3<f64>, Stop)> = match best {
@@ -621,6 +733,7 @@ impl<'a> Shooter<'a> {
             None => Err((guess_v0, stop.clone())),
         };
         let leg = self.leg;
+        let verdict: Option<String>;
         let mut sol = Solution {
             method,
             branch: leg.branch,
@@ -643,6 +756,8 @@ impl<'a> Shooter<'a> {
             kepler_v0,
             guess_v0,
             message: None,
+            stages: std::mem::take(&mut self.stages),
+            notes: std::mem::take(&mut self.notes),
         };
         match verified {
             Ok((v0, v)) => {
@@ -653,7 +768,7 @@ impl<'a> Shooter<'a> {
                     status = Status::Impact;
                 }
                 let min_r = v.propagation.min_radius_km;
-                sol.message = match status {
+                verdict = match status {
                     Status::Converged => None,
                     Status::NotConverged if stop == Stop::Converged => Some(format!(
                         "not converged: the iteration met the tolerance, but the accurate \
@@ -707,12 +822,13 @@ impl<'a> Shooter<'a> {
                     sol.min_radius_km = periapsis_km;
                 }
                 sol.v0 = v0;
-                sol.message = Some(format!(
+                verdict = Some(format!(
                     "{} (no verified iterate)",
                     why.describe(f64::INFINITY, tol)
                 ));
             }
         }
+        sol.message = compose(verdict, &sol.notes, &sol.stages);
         sol.propagations = self.propagations;
         sol.verifications = self.verifications;
         sol.seconds = self.started.elapsed().as_secs_f64();

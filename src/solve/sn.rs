@@ -23,7 +23,7 @@
 //!   propagation), plus one Keplerian solve.
 
 use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter};
-use super::{Leg, Method, Solution, SolveError, SolveOptions};
+use super::{JacobianKind, Leg, Method, Solution, SolveError, SolveOptions, Stage, StartPoint};
 
 /// Iteration cap when none is given (Yang et al. 2022, Table 5).
 pub const MAX_ITERATIONS: usize = 2000;
@@ -36,6 +36,10 @@ pub fn solve(leg: &Leg, opts: &SolveOptions) -> Result<Solution, SolveError> {
     if let Some(stop) = sh.impact.clone() {
         return Ok(sh.finish(Method::Sn, kep.v0, kep.v0, stop));
     }
+    sh.begin(Stage::Newton {
+        from: StartPoint::Keplerian,
+        jacobian: JacobianKind::ForwardDifference,
+    });
     let stop = sh.newton(
         kep.v0,
         Jacobian::ForwardDifference {

@@ -1,0 +1,321 @@
+//! The stages a solve went through, as data: each method records its stages and starts with
+//! their costs and outcomes, and [`Solution::message`](super::Solution::message) is rendered
+//! from them (tests, examples and the TUI read these, not the text).
+
+use super::shooting::Stop;
+use crate::kepler::{KeplerError, LambertError};
+use std::fmt;
+
+/// Where an iteration started from.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StartPoint {
+    /// The leg's Keplerian Lambert solution.
+    Keplerian,
+    /// The network's guess (the IGG correction of the Keplerian solution's miss).
+    Network,
+    /// The best iterate of the stages before.
+    Best,
+    /// The last iterate of the stage before.
+    Latest,
+    /// For rf on r0's ray: the orbit of period tof / (N + 1) tangential at r0.
+    FullTurn,
+    /// A transfer plane found by the plane search: its index among the planes found (1-based)
+    /// and its angle from the reference plane, deg.
+    Plane { index: usize, psi_deg: f64 },
+}
+
+impl fmt::Display for StartPoint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            StartPoint::Keplerian => f.write_str("the Keplerian solution"),
+            StartPoint::Network => f.write_str("the network's guess"),
+            StartPoint::Best => f.write_str("the best iterate"),
+            StartPoint::Latest => f.write_str("the latest iterate"),
+            StartPoint::FullTurn => f.write_str("the full-turn orbit"),
+            StartPoint::Plane { index, psi_deg } => write!(
+                f,
+                "searched plane {index} ({psi_deg:.1} deg from the reference plane)"
+            ),
+        }
+    }
+}
+
+/// The Jacobian of a Newton stage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum JacobianKind {
+    /// Forward differences (three extra propagations per iteration).
+    ForwardDifference,
+    /// Velocity partials propagated with the state.
+    VelocityPartials,
+}
+
+/// One kind of stage.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(tag = "stage", rename_all = "snake_case")]
+pub enum Stage {
+    /// fast's full-step virtual target from the Keplerian solution (or the full-turn orbit).
+    VirtualTarget { from: StartPoint },
+    /// fast's search of the transfer plane near 180 degrees; `planes` found.
+    PlaneSearch { planes: usize },
+    /// fast's Broyden iteration on v0.
+    Broyden { from: StartPoint },
+    /// Newton shooting at the leg's tolerance.
+    Newton {
+        from: StartPoint,
+        jacobian: JacobianKind,
+    },
+    /// hl's damped virtual-target homotopy from the Keplerian solution.
+    Homotopy,
+    /// Continuation in J2 from the Keplerian solution.
+    Continuation,
+}
+
+impl fmt::Display for Stage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Stage::VirtualTarget {
+                from: StartPoint::Keplerian,
+            } => f.write_str("virtual target"),
+            Stage::VirtualTarget { from } => write!(f, "virtual target from {from}"),
+            Stage::PlaneSearch { planes } => write!(
+                f,
+                "transfer-plane search ({planes} planes with no out-of-plane miss)"
+            ),
+            Stage::Broyden { from } => write!(f, "Broyden from {from}"),
+            Stage::Newton { from, .. } => write!(f, "Newton from {from}"),
+            Stage::Homotopy => f.write_str("hl's homotopy from the Keplerian solution"),
+            Stage::Continuation => f.write_str("J2 continuation from the Keplerian solution"),
+        }
+    }
+}
+
+/// Why a stage ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// Its iterate met the tolerance (verified).
+    Converged,
+    /// It did its part and passed its result on (the plane search's planes).
+    Done,
+    /// The iteration stopped ([`Stop`]: cap, divergence, singular Jacobian, failed
+    /// propagation, impact, ...).
+    Stopped(Stop),
+    /// fast handed over to its next stage.
+    HandedOver(Handover),
+}
+
+impl Outcome {
+    pub fn converged(&self) -> bool {
+        matches!(self, Outcome::Converged)
+    }
+}
+
+impl fmt::Display for Outcome {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Outcome::Converged => f.write_str("converged"),
+            Outcome::Done => f.write_str("done"),
+            Outcome::Stopped(stop) => f.write_str(&stop.reason()),
+            Outcome::HandedOver(h) => h.fmt(f),
+        }
+    }
+}
+
+/// Why fast left a stage for the next.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Handover {
+    /// rf lies on r0's ray (360 degrees), where the Keplerian solution is a radial line.
+    FullTurn,
+    /// r0 and rf are nearly (anti-)parallel, where the virtual target swings the plane.
+    PlaneSwings,
+    /// The virtual target's miss shrank only by this ratio in one step.
+    Contracted { ratio: f64 },
+    /// The virtual target ran its iteration cap.
+    VirtualTargetCap { iterations: usize },
+    /// The start had no two-body arrival (the aim point's first position).
+    NoTwoBodyArrival { error: KeplerError },
+    /// The moved aim point has no Keplerian solution.
+    AimInfeasible { error: LambertError },
+    /// A virtual-target iterate could not be measured.
+    IterateFailed(Stop),
+    /// Newton from no searched plane converged.
+    NoPlaneConverged,
+    /// Broyden's first propagation failed.
+    FirstPropagationFailed,
+    /// Broyden reached its iteration cap.
+    BroydenCap,
+    /// Broyden reduced the miss by less than half too many times.
+    SlowProgress,
+    /// Broyden's Jacobian could not be inverted.
+    SingularJacobian,
+    /// Broyden's step was not finite.
+    NonFiniteStep,
+    /// A Broyden iterate headed for an arc through the body.
+    HeadedThroughBody,
+}
+
+impl fmt::Display for Handover {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Handover::FullTurn => f.write_str(
+                "skipped: rf lies on r0's ray (a 360-degree transfer, whose Keplerian solution \
+                 is a radial line)",
+            ),
+            Handover::PlaneSwings => f.write_str(
+                "skipped: r0 and rf are nearly (anti-)parallel, where the virtual target swings \
+                 the transfer plane",
+            ),
+            Handover::Contracted { ratio } => write!(
+                f,
+                "a step left {ratio:.2} of the miss before it (more than {})",
+                super::fast::VT_MAX_RATIO
+            ),
+            Handover::VirtualTargetCap { iterations } => {
+                write!(f, "{iterations} iterations without converging")
+            }
+            Handover::NoTwoBodyArrival { error } => {
+                write!(f, "no two-body arrival for the start ({error})")
+            }
+            Handover::AimInfeasible { error } => {
+                write!(f, "the moved aim point has no Keplerian solution ({error})")
+            }
+            Handover::IterateFailed(stop) => write!(f, "an iterate ended in {}", stop.reason()),
+            Handover::NoPlaneConverged => f.write_str("Newton converged from no searched plane"),
+            Handover::FirstPropagationFailed => f.write_str("the first propagation failed"),
+            Handover::BroydenCap => f.write_str("Broyden iteration cap"),
+            Handover::SlowProgress => f.write_str("slow progress"),
+            Handover::SingularJacobian => f.write_str("singular Broyden Jacobian"),
+            Handover::NonFiniteStep => f.write_str("non-finite Broyden step"),
+            Handover::HeadedThroughBody => f.write_str("an iterate headed through the body"),
+        }
+    }
+}
+
+/// One stage as it ran: its kind, what it cost and how it ended.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StageRun {
+    pub stage: Stage,
+    /// Iterations made in the stage.
+    pub iterations: usize,
+    /// Plain J2 propagations in the stage (verifications included).
+    pub propagations: usize,
+    /// Propagations with the STM or velocity partials in the stage.
+    pub stm_propagations: usize,
+    /// Keplerian Lambert solves in the stage.
+    pub kepler_solves: usize,
+    pub outcome: Outcome,
+}
+
+/// A warning about a solve's start that is not a stage: why the network did not seed it.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(tag = "note", rename_all = "snake_case")]
+pub enum Note {
+    /// No model for the leg's body.
+    NoNetwork { body: String },
+    /// The model was trained for other constants.
+    NetworkForOtherBody { model: String, body: String },
+    /// The leg lies outside the model's training ranges.
+    OutsideTraining { model: String },
+    /// The network's output was not usable.
+    NoUsableGuess,
+}
+
+impl fmt::Display for Note {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Note::NoNetwork { body } => write!(
+                f,
+                "no network for body {body}: started from the Keplerian guess"
+            ),
+            Note::NetworkForOtherBody { model, body } => write!(
+                f,
+                "the {model} network was trained for other constants than body {body}: started \
+                 from the Keplerian guess"
+            ),
+            Note::OutsideTraining { model } => write!(
+                f,
+                "the leg lies outside the {model} network's training ranges: its guess may be \
+                 poor"
+            ),
+            Note::NoUsableGuess => {
+                f.write_str("the network gave no usable guess: started from the Keplerian guess")
+            }
+        }
+    }
+}
+
+/// The hand-over chain of a solve that went through more than one stage, e.g. "stages: virtual
+/// target: a step left 0.73 of the miss before it (more than 0.5) (1 iteration, 2
+/// propagations); then Broyden from the best iterate: converged (2 iterations, 3
+/// propagations)"; `None` for a single stage.
+pub fn chain(stages: &[StageRun]) -> Option<String> {
+    if stages.len() < 2 {
+        return None;
+    }
+    let parts: Vec<String> = stages
+        .iter()
+        .map(|s| {
+            format!(
+                "{}: {} ({}, {})",
+                s.stage,
+                s.outcome,
+                count(s.iterations, "iteration"),
+                count(s.propagations + s.stm_propagations, "propagation")
+            )
+        })
+        .collect();
+    Some(format!("stages: {}", parts.join("; then ")))
+}
+
+fn count(n: usize, what: &str) -> String {
+    if n == 1 {
+        format!("1 {what}")
+    } else {
+        format!("{n} {what}s")
+    }
+}
+
+/// A solution's message: the verdict (cause first), then the notes, then the hand-over chain;
+/// `None` when there is nothing to say.
+pub fn compose(verdict: Option<String>, notes: &[Note], stages: &[StageRun]) -> Option<String> {
+    let parts: Vec<String> = verdict
+        .into_iter()
+        .chain(notes.iter().map(|n| n.to_string()))
+        .chain(chain(stages))
+        .collect();
+    (!parts.is_empty()).then(|| parts.join("; "))
+}
+
+/// Serializable view of a [`StageRun`]: its outcome as a kind (`converged`, `done`,
+/// `stopped`, `handed_over`) and the reason in words.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct StageReport {
+    #[serde(flatten)]
+    pub stage: Stage,
+    pub iterations: usize,
+    pub propagations: usize,
+    pub stm_propagations: usize,
+    pub kepler_solves: usize,
+    pub outcome: &'static str,
+    pub reason: String,
+}
+
+impl From<&StageRun> for StageReport {
+    fn from(s: &StageRun) -> Self {
+        StageReport {
+            stage: s.stage,
+            iterations: s.iterations,
+            propagations: s.propagations,
+            stm_propagations: s.stm_propagations,
+            kepler_solves: s.kepler_solves,
+            outcome: match s.outcome {
+                Outcome::Converged => "converged",
+                Outcome::Done => "done",
+                Outcome::Stopped(_) => "stopped",
+                Outcome::HandedOver(_) => "handed_over",
+            },
+            reason: s.outcome.to_string(),
+        }
+    }
+}
