@@ -2,49 +2,17 @@
 //! early iterates are propagated at looser tolerances, with the network's guess, Newton, `hl`
 //! and J2 continuation as fallbacks.
 //!
-//! Why it does not start from the network's guess, as `dnn` does: the first propagation,
-//! of the Keplerian solution v_d, gives its J2 miss drf, and one virtual-target step from it
-//! (the Keplerian solution to the aim point rf + drf: one Lambert solve, ~0.7 µs) misses by a
-//! median 0.05 km at N = 0 to 34 km at N = 10 on random Jupiter legs, against 13 km to 819 km
-//! for the network's guess made from the same drf (8 µs), which is better on 0.5–5 % of legs
-//! only; the two-body linear correction that the network takes as an input (dv2-lin) is also
-//! better than its output (`cargo run --release --example start_quality`). So the network
-//! only seeds a fallback, and `fast` beats `dnn` by about 3x.
-//!
-//! Stages (costs in plain-propagation equivalents, PE: the time of one J2 propagation of the
-//! leg at the leg's tolerance; measured with `j2lambert bench`, see the README):
-//! 1. The Keplerian solution is propagated at [`FIRST_REL_TOL`] (~0.4 PE).
-//! 2. Virtual target ([`virtual_target`]), as in `hl` but with the full step: each iterate
-//!    costs one Keplerian solve and one propagation, and the aim moves against the deviation
-//!    through an aim Jacobian that starts as the identity and is refined by Broyden's update.
-//!    The first step leaves ~(N + 1) x [`VT_RATIO_PER_REV`] of the Keplerian miss; later ones
-//!    contract more, so two to four iterations reach a metre.
-//! 3. Inexact propagation: an iterate whose miss will be km does not need a 1e-12
-//!    propagation. Each one's relative tolerance is chosen so that its expected error (about
-//!    [`ERROR_GAIN`] x rel_tol x |rf| x (N + 1) / 11) is a tenth of the miss expected there
-//!    (DOP853's cost falls as tol^(-1/8): 1e-8 costs ~0.3 PE); a miss far below the
-//!    expectation ([`REMEASURE_BELOW`]) is re-measured tighter, and only the last iterate is
-//!    propagated at the leg's tolerance — that propagation is also the verification.
-//! 4. Degenerate geometry: when rf lies so close to r0's line that moving the aim point by the
-//!    miss swings the Keplerian plane ([`plane_swings`]: 180/360-degree legs), the virtual
-//!    target is skipped; when rf lies on r0's ray (360 degrees) and the Keplerian solution is
-//!    a nearly radial line through the centre, the start is the orbit of period tof / (N + 1)
-//!    tangential at r0 in the normal's plane ([`full_turn_start`]).
-//! 5. Near 0/180 degrees (rf within [`NEAR_DEGENERATE_MARGIN`] times the Keplerian miss of
-//!    r0's line, and no normal given), when the virtual target fails or is skipped, the
-//!    transfer plane is searched ([`super::plane_search`]) and Newton started from the planes
-//!    where the miss has no out-of-plane part ([`plane_newton`]). On the default bench this
-//!    replaced the `hl` and J2-continuation hand-overs of all but 1–2 legs in 1000 per N (mean
-//!    time at N = 7: 0.38 -> 0.29 of `sn`'s).
-//! 6. Safeguards: when the virtual target stops contracting by [`VT_MAX_RATIO`] or its aim
-//!    point has no Keplerian solution, a Broyden iteration on v0 takes over from the best
-//!    iterate, its Jacobian propagated once as velocity partials ([`broyden`]); after
-//!    [`MAX_STALLS`] poor steps, a singular Jacobian or [`BROYDEN_CAP`] iterations, the solve
-//!    falls back to Newton at the leg's tolerance (velocity partials; forward differences on
-//!    degenerate legs) from the best iterate,
-//!    then from the network's guess (when the body has a model), then from the Keplerian
-//!    solution; if even that fails, `hl`'s damped homotopy, then J2 continuation
-//!    ([`super::continuation`]). Each hand-over is said in the message.
+//! The Keplerian solution's J2 miss, propagated at [`FIRST_REL_TOL`], seeds the virtual target
+//! ([`virtual_target`]): each iterate is one Keplerian solve to an aim point and one propagation
+//! at the loosest tolerance its expected miss allows, and the aim moves against the deviation
+//! through a Broyden-updated aim Jacobian; the last iterate's propagation is the verification.
+//! On 180/360-degree legs the virtual target is skipped ([`plane_swings`], [`full_turn_start`]);
+//! near 0/180 degrees the transfer plane is searched ([`plane_newton`]); when the virtual target
+//! stalls, [`broyden`] on v0, Newton restarts (best iterate, network guess, Keplerian solution),
+//! `hl` and J2 continuation ([`super::continuation`]) take over, each hand-over said in the
+//! message. It starts from the Keplerian solution, not the network's guess: one virtual-target
+//! step lands 25x closer. The stages with their costs, and the measurements behind each
+//! constant: `docs/design/fast.md`.
 
 use super::guess::{corrected_start, usable_model, with_note};
 use super::plane_search::plane_starts;
@@ -62,15 +30,11 @@ pub const VT_CAP: usize = 30;
 pub const VT_MAX_RATIO: f64 = 0.5;
 /// Broyden iterations before falling back to Newton.
 pub const BROYDEN_CAP: usize = 40;
-/// Iterations of one Newton run in the fallbacks (except on degenerate
-/// 180/360-degree legs, where Newton converges slowly): Newton that has not converged in this
-/// many is wandering (before this cap, one run on the default bench took
-/// the whole 2000-iteration cap and then the `hl` fallback converged).
+/// Newton run cap off 180/360-degree legs: past it Newton wanders (docs/design/fast.md#newton-cap).
 pub const NEWTON_RUN_CAP: usize = 40;
 /// Steps that reduce the miss by less than half before falling back.
 pub const MAX_STALLS: usize = 4;
-/// Relative tolerance of the first propagation, of the Keplerian solution: its deviation is
-/// the first virtual-target step, whose result misses by ~(N + 1) x 5e-4 of it.
+/// Loose first propagation: the Keplerian miss only seeds a step (docs/design/fast.md#first-tol).
 pub const FIRST_REL_TOL: f64 = 1e-9;
 /// The virtual target is skipped (for Broyden on v0) when rf's distance from r0's line is
 /// below this many times the miss to correct (see [`plane_swings`]).
@@ -81,32 +45,20 @@ pub const FULL_TURN_SIN: f64 = 1e-3;
 /// orbit's (a nearly radial arc).
 pub const RADIAL_H_RATIO: f64 = 0.2;
 
-/// After the virtual target fails, the transfer plane is searched ([`plane_newton`]) first when
-/// rf's distance from r0's line is below this many times the Keplerian miss (the legs of the
-/// default bench that crawled through every other fallback had 0.4–2.3).
+/// Plane search first within this many Kepler misses of r0's line (docs/design/fast.md#near-180).
 pub const NEAR_DEGENERATE_MARGIN: f64 = 3.0;
 /// Planes of [`plane_starts`] Newton is tried from.
 pub const PLANE_TRIES: usize = 3;
 /// Newton iterations from one searched plane.
 pub const PLANE_NEWTON_CAP: usize = 12;
 
-/// One virtual-target step from the Keplerian solution leaves about this fraction of its
-/// miss per revolution of the leg (measured medians on random Jupiter legs: 2.4e-4 at N = 0,
-/// 2.7e-3 at N = 5, 5.3e-3 at N = 10; `examples/start_quality.rs`).
+/// First virtual-target step's miss ratio per revolution (measured: docs/design/fast.md#vt-ratio).
 pub const VT_RATIO_PER_REV: f64 = 5e-4;
-/// A virtual-target iterate is propagated again, tighter, when its miss is below this fraction
-/// of the miss its tolerance was chosen for (whose error estimate is a tenth of it, and ~10x
-/// conservative: see [`ERROR_GAIN`]). At 0.3 a third of N = 0 legs paid for a re-measurement
-/// that changed nothing; 0.03 cut fast's median cost from 3.0 to 2.7 propagation-equivalents
-/// at N = 0 and from 3.8 to 3.4 at N = 10 with the same iterations (`j2lambert bench`).
+/// Re-measure a miss this far below its expectation (measured: docs/design/fast.md#remeasure).
 pub const REMEASURE_BELOW: f64 = 0.03;
 /// Loosest relative tolerance used for an iterate.
 pub const LOOSEST_REL_TOL: f64 = 1e-7;
-/// Position error of a propagation over rel_tol x |rf| x (N + 1) / 11, taken high: the largest
-/// measured on 200 random Jupiter legs per N is 384 / 483 / 715 / 1830 / 2530 at N = 0 / 1 / 2
-/// / 5 / 10 (medians 12–400; `examples/propagation_error.rs`), but a gain of twice those
-/// (1e3 + 600 N) made the iteration take more steps than its looser propagations saved (mean
-/// iterations 2.0 -> 2.1 at N = 0, 2.6 -> 2.9 at N = 1, no gain in time on the default bench).
+/// Position error over rel_tol x |rf| (N + 1) / 11, taken high (docs/design/fast.md#error-gain).
 pub const ERROR_GAIN: f64 = 1e4;
 
 /// Solves a validated leg; prefer [`super::solve_with_model`], which validates first.

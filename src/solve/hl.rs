@@ -1,63 +1,20 @@
-//! `hl`: homotopic perturbed Lambert, virtual-target form — the HL baseline of Yang et al.
-//! 2022, Sec. V.B (their ref. \[15\]: Yang, Luo, Zhang & Tang, "Homotopic perturbed Lambert
-//! algorithm for long-duration rendezvous optimization", JGCD 38(11), 2015).
+//! Homotopic perturbed Lambert in virtual-target form (Yang, Luo, Zhang & Tang, JGCD 2015).
 //!
-//! The 2015 paper was not available; what is known (../shared/reference.md, "The HL
-//! baseline") is that the homotopy parameter acts on the deviation of the terminal position,
-//! the cap is 10000 iterations, and one HL iteration costs one Keplerian solve and one
-//! perturbed propagation. This is the virtual-target iteration (Zhang et al. 2009; `prtlambertT.m`
-//! of BraudeMechInd4-0/BackwardIntPerturbedLambert) made homotopic by moving the aim point only
-//! by a fraction λ of the deviation:
+//! `hl` is the HL baseline of Yang et al. 2022, Sec. V.B (their ref. \[15\]: "Homotopic
+//! perturbed Lambert algorithm for long-duration rendezvous optimization", JGCD 38(11), 2015):
+//! each iteration solves the Keplerian problem to an aim point and propagates the result under
+//! J2, and the aim point moves by a fraction λ of the terminal deviation:
 //!
 //! ```text
 //! aim_0 = rf;  v_k = Lambert(r0, aim_k, tof, N, branch);  r_k = J2-propagate(r0, v_k, tof)
 //! aim_{k+1} = aim_k - λ_k (r_k - rf)
 //! ```
 //!
-//! Schedule ([`Schedule::default`]):
-//! - λ_0 = min(1, 0.01 |rf| / miss_0): the first move of the aim point is at most 1 % of |rf|
-//!   (so a huge Keplerian miss is not thrown back at full length), and a small one is
-//!   corrected in full (λ_0 = 1, the plain virtual-target step: the two-body limit converges
-//!   in one iteration);
-//! - a trial that reduces the miss is accepted and λ <- min(1, 1.5 λ);
-//! - a trial that does not, whose N-revolution Keplerian problem is infeasible (N revolutions
-//!   no longer fit in tof to the moved aim point) or otherwise unsolvable, or whose
-//!   propagation fails, is undone (aim point and iterate kept) and λ <- λ / 2;
-//! - the iteration stops at the tolerance, at the cap, on a non-finite state, or as stalled
-//!   when λ falls below 1e-9 (no fraction of the deviation reduces the miss: -deviation is not
-//!   a descent direction there).
-//!
-//! Why: near the solution the aim error obeys e_{k+1} = (I - λ J) e_k with J = d r_end / d aim,
-//! the identity plus the J2 sensitivity, which grows with N; the iteration contracts for λ
-//! below about 2 / (largest eigenvalue of J) and converges at best at the rate 1 - λ. Growing
-//! λ after each success and halving it after each failure keeps it near the largest useful
-//! value without knowing J. Measured with `examples/solver_stats.rs` (400 random Jupiter legs
-//! per N, seed 2022; converged / mean iterations):
-//!
-//! | schedule                         | N = 0       | N = 5       | N = 10      | N = 20      |
-//! |----------------------------------|-------------|-------------|-------------|-------------|
-//! | **default** (λ_0 as above, x1.5) | 400 / 1.9   | 399 / 3.8   | 400 / 4.5   | 399 / 6.2   |
-//! | λ_0 = 1, x1.5                    | 400 / 1.9   | 399 / 3.7   | 400 / 4.3   | 398 / 6.0   |
-//! | λ_0 = 1, x2                      | 400 / 1.9   | 399 / 3.7   | 400 / 4.5   | 398 / 6.0   |
-//! | λ_0 = 0.25, x1.5                 | 400 / 5.5   | 399 / 6.9   | 400 / 7.4   | 399 / 8.7   |
-//! | λ_0 = 0.1, x1.5                  | 400 / 7.6   | 399 / 9.0   | 400 / 9.5   | 399 / 10.8  |
-//!
-//! A small fixed λ_0 buys nothing but iterations (the first rejections are cheap anyway); the
-//! cap of the first move at 1 % of |rf| kept one N = 20 leg that λ_0 = 1 lost. Iterations grow
-//! slowly with N (the J2 sensitivity of the aim point), far more slowly than the HL of Yang et
-//! al. 2022 (Fig. 10), whose implementation details are unknown: do not read this HL's
-//! iteration counts as theirs.
-//!
-//! Known failure modes (all measured failures are of these kinds): (1) legs whose time of
-//! flight is within about 1e-4 of the N-revolution minimum, where the Left and Right Keplerian
-//! solutions merge (the fold): the aim point the J2 solution needs lies where the N-revolution
-//! Keplerian problem is infeasible, or on the other branch's side of the fold, and the
-//! iteration stalls at the boundary (crossing the fold onto the other branch, with the boundary
-//! point found by bisection or by projection along the gradient of the minimum time, was tried
-//! and did not make these legs converge); (2) transfer angles near 180 deg (mod 360) out of the
-//! equator, where the plane of r0 and the aim point is fixed by the aim's tiny offset from the
-//! line of r0, so the Keplerian velocity is ill-conditioned in the aim point; (3) N >= 20-30
-//! with large deviations (stalls). sn solves most of these.
+//! Schedule ([`Schedule::default`]): λ_0 = min(1, 0.01 |rf| / miss_0); a trial that reduces
+//! the miss is accepted and λ grows x1.5 (at most 1); one that does not, or whose Keplerian
+//! problem or propagation fails, is undone and λ halves; the iteration stops at the tolerance,
+//! at the cap, on a non-finite state, or as stalled when λ falls below 1e-9. Why this schedule,
+//! its measurement and the known failure modes: `docs/design/hl.md`.
 //!
 //! Counting: every trial is one iteration and one Keplerian solve; a solvable trial is one
 //! propagation. The residual history records the accepted iterate's miss after each iteration
