@@ -28,9 +28,7 @@ use super::propagate::{
 use crate::body::Body;
 use nalgebra::Vector3;
 
-/// The Sundman exponent: `dt/ds` grows as `r^alpha` (1: steps even in eccentric anomaly;
-/// half the worst error of 3/2 at the same tolerance on the reference legs,
-/// `examples/verification_accuracy.rs`).
+/// Exponent of `dt/ds` ~ `r^alpha`: 1 halves 3/2's worst error (docs/design/verification.md#alpha).
 pub const SUNDMAN_ALPHA: f64 = 1.0;
 
 /// Propagates `s0` for `tof_s` seconds with the Sundman transformation (see the module

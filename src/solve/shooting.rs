@@ -43,22 +43,15 @@ use std::time::Instant;
 /// Forward-difference step of the Jacobian, km/s (Yang et al. 2022, Sec. II.B).
 pub const FD_STEP_KM_S: f64 = 1e-6;
 
-/// An iterate whose arc dips below the leg's minimum radius by more than this many times its
-/// miss ends the solve as an impact: the arc's lowest point moves by about as much as its end
-/// on the way to the solution (at 1 times, one reference leg, Mars N = 7, was given up 1702 km
-/// from rf with a 1728 km dip, though its solution clears the surface).
+/// Iterate impact: a dip this many misses below min radius (docs/design/verification.md#margin).
 pub const IMPACT_MARGIN: f64 = 4.0;
 
-/// A leg whose Keplerian solution's periapsis lies below this fraction of its minimum radius
-/// is an impact without a propagation: J2 moves a solution's periapsis by far less than half
-/// a body radius (`docs/design/verification.md`).
+/// Keplerian periapsis below this x min radius: an impact (docs/design/verification.md#depth).
 pub const KEPLER_IMPACT_DEPTH: f64 = 0.5;
-/// ... on legs whose transfer angle's sine exceeds this (the stress bench's 360-degree legs
-/// have radial Keplerian solutions through the centre and J2 solutions far above it).
+/// ... on legs whose transfer angle's sine exceeds this (docs/design/verification.md#depth).
 pub const KEPLER_IMPACT_MIN_SIN: f64 = 1e-2;
 
-/// The Newton loop stops as diverged when the miss exceeds this many times the larger of the
-/// starting miss and |rf|.
+/// Diverged past this x max(starting miss, |rf|): ends escapes (docs/design/shooting.md#diverged).
 pub const DIVERGED_FACTOR: f64 = 100.0;
 
 /// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when

@@ -15,10 +15,8 @@
 //!   a non-finite step or state, a propagation error, or divergence (miss beyond
 //!   [`super::shooting::DIVERGED_FACTOR`] times the larger of the Keplerian miss and |rf|);
 //!   see [`super::shooting::Shooter::newton`]. The best iterate is returned. The divergence
-//!   stop is not step control: without it (measured on 200 + 200 random Jupiter legs at
-//!   N = 10 and 20) sn "converged" on 5 more legs, every one of them to another solution
-//!   12–22 km/s from the generating one, some through the planet, after escaping to 1e8 km
-//!   and more; with it those legs end as diverged.
+//!   stop is not step control: it ends escapes that would "converge" on other solutions, some
+//!   through the planet (measured: `docs/design/shooting.md#diverged`).
 //! - Cost: 1 + 4 i propagations for i iterations (the verification is the best iterate's own
 //!   propagation), plus one Keplerian solve.
 

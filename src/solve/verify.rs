@@ -24,24 +24,16 @@ use crate::kepler::{Branch, Direction, solve_lambert_branch, swept_angle_rad};
 use std::f64::consts::TAU;
 use std::fmt;
 
-/// Bound on a Sundman propagation's position error over rel_tol x (the larger of |r0|, |rf|
-/// and the arc's apoapsis) x (N + 1) x [`eccentricity_factor`]: 4x the largest ratio (97.5)
-/// measured on the 540 reference legs at 3e-15..1e-12; on 5 random legs per N 0..20 of six
-/// bodies, every method, both branches, the worst error above the surface was 0.95 of the
-/// bound at 300, so 0.71 of it here (`examples/verification_accuracy.rs`,
-/// `tests/verification.rs`, `docs/design/verification.md`).
+/// Error-bound gain: 4x the worst reference-leg ratio (measured: docs/design/verification.md#gain).
 pub const SUNDMAN_ERROR_GAIN: f64 = 400.0;
-/// Tightest relative tolerance a verification uses: below it double-precision rounding, not
-/// the tolerance, sets the error (the ratio above rises to 260 at 1e-15).
+/// Tightest rel_tol: below it rounding sets the error (docs/design/verification.md#floor).
 pub const TIGHTEST_REL_TOL: f64 = 3e-15;
 /// Loosest relative tolerance a verification uses.
 pub const LOOSEST_REL_TOL: f64 = 1e-12;
 /// The verification aims its integration error at this fraction of the leg's tolerance.
 pub const ERROR_SHARE: f64 = 0.1;
 
-/// |h_z| / |h| at or below which an arc is polar (within 6e-4 deg) and counts as either
-/// direction: a 180-degree leg's polar solution converges with |h_z| / |h| ~ 2e-8 off zero
-/// (`tests/solvers.rs`, the tilted degenerate leg).
+/// |h_z| / |h| at or below which an arc is polar, either way (docs/design/verification.md#polar).
 pub const POLAR_HZ: f64 = 1e-5;
 
 /// The (revolutions, branch, direction) family of an arc.
