@@ -9,9 +9,9 @@
 //! On 180/360-degree legs the virtual target is skipped ([`plane_swings`], [`full_turn_start`]);
 //! near 0/180 degrees the transfer plane is searched ([`plane_newton`]); when the virtual target
 //! stalls, [`broyden`] on v0, Newton restarts (best iterate, network guess, Keplerian solution),
-//! `hl` and J2 continuation ([`super::continuation`]) take over, each hand-over said in the
-//! message. It starts from the Keplerian solution, not the network's guess: one virtual-target
-//! step lands 25x closer. The stages with their costs, and the measurements behind each
+//! `hl` and J2 continuation ([`super::continuation`]) take over, each recorded as a stage
+//! ([`super::stage`], `Solution::stages`). It starts from the Keplerian solution, not the
+//! network's guess: one virtual-target step lands 25x (N = 10) to 260x (N = 0) closer. The stages with their costs, and the measurements behind each
 //! constant: `docs/design/fast.md`.
 
 use super::guess::{corrected_start, usable_model};
