@@ -71,13 +71,7 @@ fn bench_lambert(c: &mut Criterion) {
                 b.iter(|| {
                     solve_lambert_branch(
                         MU,
-                        black_box(&r0),
-                        black_box(&rf),
-                        tof,
-                        5,
-                        branch,
-                        pro,
-                        None,
+                        &Transfer::new(*black_box(&r0), *black_box(&rf), tof, 5, branch, pro),
                     )
                 })
             },

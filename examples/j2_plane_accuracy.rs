@@ -42,7 +42,9 @@ fn main() {
             }
             let direction = direction_of(&State::new(s.r0, s.v0));
             let prior = prior_velocity(
-                &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+                &body,
+                &Transfer::new(s.r0, s.rf, s.tof_s, s.revs, s.branch, direction),
+                &s.v_d,
             );
             if prior == s.v_d {
                 continue;

@@ -293,22 +293,22 @@ fn cli_errors_name_the_flag_and_value() {
 
 #[test]
 fn monte_carlo_totals_are_prefix_sums_with_the_fixed_cost_added() {
-    use j2lambert::bench::monte_carlo::{break_even, fixed_cost_seconds, monte_carlo};
+    use j2lambert::bench::monte_carlo::{Study, break_even, fixed_cost_seconds, monte_carlo};
     let body = Body::builtin("jupiter").unwrap();
     let lib = j2lambert::learn::library::ModelLibrary::builtin();
     let model = lib.get("jupiter").map(|e| &e.guess);
     let ranges = model.unwrap().ranges.clone();
     let methods = [Method::Fast, Method::Sn];
-    let rows = monte_carlo(
-        &body,
-        &ranges,
-        &[3, 6],
-        &methods,
-        9,
-        &SolveOptions::default(),
+    let study = Study {
+        body: &body,
+        ranges: &ranges,
+        counts: &[3, 6],
+        methods: &methods,
+        seed: 9,
+        solve: &SolveOptions::default(),
         model,
-        &|| {},
-    );
+    };
+    let rows = monte_carlo(&study, &|| {});
     assert_eq!(rows.len(), 4);
     let get = |m, k| rows.iter().find(|r| r.method == m && r.legs == k).unwrap();
     for m in methods {

@@ -204,8 +204,11 @@ fn der_ii_multi_revolution_both_directions() {
                 "{what}: published v1 arrives with {vp:?}"
             );
             // The single-branch entry point gives the same answer.
-            let b = solve_lambert_branch(MU_EARTH, &r1, &r2, 36000.0, *revs, *branch, dir, None)
-                .unwrap();
+            let b = solve_lambert_branch(
+                MU_EARTH,
+                &Transfer::new(r1, r2, 36000.0, *revs, *branch, dir),
+            )
+            .unwrap();
             assert!((b.v0 - s.v0).norm() <= 1e-12 * s.v0.norm());
         }
         // Left is the smaller semi-major axis (vis-viva at r1).
@@ -229,8 +232,8 @@ fn der_ii_five_hours_has_no_one_rev_solution() {
         assert!(set.infeasible[1].min_tof_s > m1 && set.infeasible[2].min_tof_s > 0.0);
         let direct = min_tof_s(MU_EARTH, &r1, &r2, 1, dir, None).unwrap();
         assert_eq!(direct, m1);
-        let e =
-            solve_lambert_branch(MU_EARTH, &r1, &r2, tof, 1, Branch::Left, dir, None).unwrap_err();
+        let e = solve_lambert_branch(MU_EARTH, &Transfer::new(r1, r2, tof, 1, Branch::Left, dir))
+            .unwrap_err();
         assert_eq!(
             e,
             LambertError::Infeasible {
@@ -241,10 +244,16 @@ fn der_ii_five_hours_has_no_one_rev_solution() {
         assert!(e.to_string().contains("1-revolution"), "{e}");
         // Just above the minimum both branches exist and meet near the minimum-time x.
         let above = m1 * (1.0 + 1e-9);
-        let l =
-            solve_lambert_branch(MU_EARTH, &r1, &r2, above, 1, Branch::Left, dir, None).unwrap();
-        let r =
-            solve_lambert_branch(MU_EARTH, &r1, &r2, above, 1, Branch::Right, dir, None).unwrap();
+        let l = solve_lambert_branch(
+            MU_EARTH,
+            &Transfer::new(r1, r2, above, 1, Branch::Left, dir),
+        )
+        .unwrap();
+        let r = solve_lambert_branch(
+            MU_EARTH,
+            &Transfer::new(r1, r2, above, 1, Branch::Right, dir),
+        )
+        .unwrap();
         assert!(l.x <= r.x && (r.x - l.x) < 1e-3, "{} {}", l.x, r.x);
         for s in [l, r] {
             let (rp, _) = propagate_kepler(MU_EARTH, &r1, &s.v0, above).unwrap();
@@ -252,7 +261,10 @@ fn der_ii_five_hours_has_no_one_rev_solution() {
         }
         let below = m1 * (1.0 - 1e-9);
         assert!(matches!(
-            solve_lambert_branch(MU_EARTH, &r1, &r2, below, 1, Branch::Right, dir, None),
+            solve_lambert_branch(
+                MU_EARTH,
+                &Transfer::new(r1, r2, below, 1, Branch::Right, dir)
+            ),
             Err(LambertError::Infeasible { revs: 1, .. })
         ));
     }
@@ -457,13 +469,15 @@ fn transfers_of_360_degrees_between_almost_equal_radii_converge() {
     );
     let s = solve_lambert_branch(
         MU_JUPITER,
-        &r0,
-        &rf,
-        1617472.617321807,
-        0,
-        Branch::Single,
-        Direction::Retrograde,
-        Some(&hint),
+        &Transfer::new(
+            r0,
+            rf,
+            1617472.617321807,
+            0,
+            Branch::Single,
+            Direction::Retrograde,
+        )
+        .with_normal(Some(hint)),
     )
     .unwrap();
     assert!(r0.cross(&s.v0).norm() <= 1e-9 * r0.norm() * s.v0.norm());
@@ -557,8 +571,11 @@ fn solve_lambert_branch_matches_the_set_and_checks_its_branch() {
         let dir = Direction::Prograde;
         let set = solve_lambert(MU_JUPITER, &r0, &rf, tof, n, dir, None).unwrap();
         for s in &set.solutions {
-            let b = solve_lambert_branch(MU_JUPITER, &r0, &rf, tof, s.revs, s.branch, dir, None)
-                .unwrap();
+            let b = solve_lambert_branch(
+                MU_JUPITER,
+                &Transfer::new(r0, rf, tof, s.revs, s.branch, dir),
+            )
+            .unwrap();
             assert_eq!(b.v0, s.v0);
             assert_eq!(set.get(s.revs, s.branch), Some(s));
         }
@@ -570,7 +587,8 @@ fn solve_lambert_branch_matches_the_set_and_checks_its_branch() {
     let (r0, rf) = (v(1.0, 0.0, 0.0), v(0.0, 1.0, 0.0));
     let d = Direction::Prograde;
     for (revs, branch) in [(0, Branch::Left), (1, Branch::Single)] {
-        let e = solve_lambert_branch(1.0, &r0, &rf, 50.0, revs, branch, d, None).unwrap_err();
+        let e =
+            solve_lambert_branch(1.0, &Transfer::new(r0, rf, 50.0, revs, branch, d)).unwrap_err();
         assert!(e.to_string().contains("branch"), "{e}");
     }
 }
@@ -617,7 +635,7 @@ fn bad_inputs_are_errors_naming_the_field() {
         assert!(matches!(e, LambertError::Invalid { .. }), "{e}");
         assert!(e.to_string().contains(field), "{e} should name {field}");
     }
-    let e = solve_lambert_branch(MU_EARTH, &r0, &rf, -1.0, 0, Branch::Single, d, None);
+    let e = solve_lambert_branch(MU_EARTH, &Transfer::new(r0, rf, -1.0, 0, Branch::Single, d));
     assert!(e.unwrap_err().to_string().contains("-1"));
     let e = min_tof_s(0.0, &r0, &rf, 1, d, None).unwrap_err();
     assert!(e.to_string().contains("mu"));

@@ -255,14 +255,18 @@ fn the_first_order_j2_plane_finds_the_drawn_plane_near_180_degrees() {
         assert!(s.dv0().norm() > 5.0, "{}", s.dv0().norm());
         let direction = direction_of(&State::new(s.r0, s.v0));
         let prior = prior_velocity(
-            &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+            &body,
+            &Transfer::new(s.r0, s.rf, s.tof_s, s.revs, s.branch, direction),
+            &s.v_d,
         );
         assert!(angle(&s.r0.cross(&prior), &n_true) < 3.0);
         assert!((prior - s.v0).norm() < 0.5, "{}", (prior - s.v0).norm());
         // Without J2 the leg is not near its line in J2's sense: v_d is kept.
         let flat = body.without_j2();
         let kept = prior_velocity(
-            &flat, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+            &flat,
+            &Transfer::new(s.r0, s.rf, s.tof_s, s.revs, s.branch, direction),
+            &s.v_d,
         );
         assert_eq!(kept, s.v_d);
     }
@@ -273,7 +277,9 @@ fn the_first_order_j2_plane_finds_the_drawn_plane_near_180_degrees() {
     {
         let direction = direction_of(&State::new(s.r0, s.v0));
         let kept = prior_velocity(
-            &body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+            &body,
+            &Transfer::new(s.r0, s.rf, s.tof_s, s.revs, s.branch, direction),
+            &s.v_d,
         );
         assert_eq!(kept, s.v_d);
     }

@@ -341,13 +341,14 @@ fn two_body_limit_returns_the_keplerian_solution() {
         for case in cases::draw_many(11, &body, revs, 4) {
             let kep = solve_lambert_branch(
                 body.mu_km3_s2,
-                &case.leg.r0,
-                &case.leg.rf,
-                case.leg.tof_s,
-                revs,
-                case.leg.branch,
-                case.leg.direction,
-                None,
+                &Transfer::new(
+                    case.leg.r0,
+                    case.leg.rf,
+                    case.leg.tof_s,
+                    revs,
+                    case.leg.branch,
+                    case.leg.direction,
+                ),
             )
             .unwrap();
             for method in Method::ALL.iter().copied() {

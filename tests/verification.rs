@@ -71,7 +71,7 @@ fn draw(body: &Body, revs: u32, box_r: (f64, f64), rng: &mut Rng) -> (Leg, Vecto
         let best = (revs.saturating_sub(1)..=revs + 1)
             .flat_map(|n| branches_for(n).iter().map(move |&b| (n, b)))
             .filter_map(|(n, b)| {
-                solve_lambert_branch(mu, &r0, &rf, tof, n, b, direction, None)
+                solve_lambert_branch(mu, &Transfer::new(r0, rf, tof, n, b, direction))
                     .ok()
                     .map(|s| (n, b, (s.v0 - v0).norm()))
             })

@@ -26,7 +26,7 @@
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
-use crate::kepler::solve_lambert_branch;
+use crate::kepler::{Transfer, solve_lambert_branch};
 use crate::learn::igg::GuessModel;
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::{direction_of, draw_orbit};
@@ -104,9 +104,12 @@ pub fn draw_case_with(
         let best = (revs.saturating_sub(1)..=revs + 1)
             .flat_map(|n| branches_for(n).iter().map(move |&b| (n, b)))
             .filter_map(|(n, b)| {
-                solve_lambert_branch(body.mu_km3_s2, &r0, &rf, tof_s, n, b, direction, None)
-                    .ok()
-                    .map(|s| (n, b, s.v0))
+                solve_lambert_branch(
+                    body.mu_km3_s2,
+                    &Transfer::new(r0, rf, tof_s, n, b, direction),
+                )
+                .ok()
+                .map(|s| (n, b, s.v0))
             })
             .min_by(|x, y| (x.2 - v0).norm().total_cmp(&(y.2 - v0).norm()));
         let Some((n_best, branch, v0_kepler)) = best else {

@@ -49,21 +49,33 @@ pub fn fixed_cost_seconds(method: Method, model: Option<&GuessModel>) -> Option<
     Some(m.model.meta.training.seconds + generation?)
 }
 
+/// What a Monte Carlo study solves: `counts` legs of `body` drawn in `ranges` from `seed`,
+/// with each of `methods` at `solve`'s settings (the network methods with `model`).
+#[derive(Clone, Copy)]
+pub struct Study<'a> {
+    pub body: &'a Body,
+    pub ranges: &'a SampleRanges,
+    pub counts: &'a [usize],
+    pub methods: &'a [Method],
+    pub seed: u64,
+    pub solve: &'a SolveOptions,
+    pub model: Option<&'a GuessModel>,
+}
+
 /// Solves the first `max(counts)` legs of the sequence seeded with `seed` with every method
 /// (in parallel over legs in the current rayon pool) and returns one row per count and method.
 /// `tick` is called once per finished leg. A method whose fixed cost is unknown is charged 0.
-#[allow(clippy::too_many_arguments)]
-pub fn monte_carlo(
-    body: &Body,
-    ranges: &SampleRanges,
-    counts: &[usize],
-    methods: &[Method],
-    seed: u64,
-    solve: &SolveOptions,
-    model: Option<&GuessModel>,
-    tick: &(dyn Fn() + Sync),
-) -> Vec<McRow> {
+pub fn monte_carlo(study: &Study, tick: &(dyn Fn() + Sync)) -> Vec<McRow> {
     use rayon::prelude::*;
+    let Study {
+        body,
+        ranges,
+        counts,
+        methods,
+        seed,
+        solve,
+        model,
+    } = *study;
     let max = counts.iter().copied().max().unwrap_or(0);
     let per_leg: Vec<Vec<(bool, f64)>> = (0..max)
         .into_par_iter()

@@ -59,7 +59,9 @@ use super::{Case, CaseResult, PAPER, Row, run_case, summarize};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
-use crate::kepler::{Branch, elements_from_state, solve_lambert_branch, true_to_mean_anomaly};
+use crate::kepler::{
+    Branch, Transfer, elements_from_state, solve_lambert_branch, true_to_mean_anomaly,
+};
 use crate::learn::igg::GuessModel;
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::{direction_of, draw_orbit};
@@ -254,13 +256,7 @@ fn try_stress_case(
         .filter_map(|&b| {
             solve_lambert_branch(
                 body.mu_km3_s2,
-                &r0,
-                &rf,
-                tof,
-                revs,
-                b,
-                direction,
-                Some(&normal),
+                &Transfer::new(r0, rf, tof, revs, b, direction).with_normal(Some(normal)),
             )
             .ok()
             .map(|s| (b, s.v0))

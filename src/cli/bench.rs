@@ -636,22 +636,22 @@ fn run_monte_carlo(
     ranges: &SampleRanges,
     has_model: bool,
 ) -> anyhow::Result<()> {
-    use crate::bench::monte_carlo::{MAX_REVS, break_even, fixed_cost_seconds, monte_carlo};
+    use crate::bench::monte_carlo::{MAX_REVS, Study, break_even, fixed_cost_seconds, monte_carlo};
     let methods = &args.methods.0;
     let max = counts.iter().copied().max().unwrap_or(0);
     let pb = super::progress::bar(max as u64, "monte carlo");
     let start = Instant::now();
     let rows = pool.install(|| {
-        monte_carlo(
-            &args.body,
+        let study = Study {
+            body: &args.body,
             ranges,
             counts,
             methods,
-            args.seed,
-            &SolveOptions::default(),
+            seed: args.seed,
+            solve: &SolveOptions::default(),
             model,
-            &|| pb.inc(1),
-        )
+        };
+        monte_carlo(&study, &|| pb.inc(1))
     });
     pb.finish_and_clear();
     let mut s = format!(

@@ -228,18 +228,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         _ => None,
     };
     if let Some(p) = &args.json {
-        let j = report_json(
+        let j = report_json(&Report {
             args,
-            &ranges,
-            &set,
+            ranges: &ranges,
+            set: &set,
             cut,
             gen_s,
-            &table2,
-            &table3,
-            &runs,
-            &config,
-            svg_written.as_deref(),
-        );
+            table2: &table2,
+            table3: &table3,
+            runs: &runs,
+            config: &config,
+            svg: svg_written.as_deref(),
+        });
         super::output::write_report("--json", p, &format!("{j}\n"))?;
         writeln!(text, "wrote every number to {}", p.display())?;
     }
@@ -511,19 +511,35 @@ fn stats_json(stats: &[ColumnStats]) -> Value {
     })
 }
 
-#[allow(clippy::too_many_arguments)]
-fn report_json(
-    args: &Args,
-    ranges: &SampleRanges,
-    set: &FormSet,
+/// Everything `forms --json` writes.
+struct Report<'a> {
+    args: &'a Args,
+    ranges: &'a SampleRanges,
+    set: &'a FormSet,
+    /// Rows of the set used for the statistics.
     cut: usize,
+    /// Sample generation time, s.
     gen_s: f64,
-    table2: &[VariableRow],
-    table3: &[(PaperForm, Vec<Vec<f64>>)],
-    runs: &[FormRun],
-    config: &MlpConfig,
-    svg: Option<&Path>,
-) -> Value {
+    table2: &'a [VariableRow],
+    table3: &'a [(PaperForm, Vec<Vec<f64>>)],
+    runs: &'a [FormRun],
+    config: &'a MlpConfig,
+    svg: Option<&'a Path>,
+}
+
+fn report_json(report: &Report) -> Value {
+    let Report {
+        args,
+        ranges,
+        set,
+        cut,
+        gen_s,
+        table2,
+        table3,
+        runs,
+        config,
+        svg,
+    } = *report;
     let t2: Vec<Value> = table2
         .iter()
         .map(|r| {

@@ -437,9 +437,8 @@ where
         Some(h0) => dir * h0.abs().min(hmax),
         None => {
             stats.evaluations += 1;
-            hinit(
-                &mut f, t, &y, &k1, dir, hmax, m, rtol, atol, &mut k2, &mut k3,
-            )
+            let norm = ErrorNorm { m, rtol, atol };
+            hinit(&mut f, t, &y, &k1, span, &norm, (&mut k2, &mut k3))
         }
     };
 
@@ -572,9 +571,8 @@ where
             last_failure_nonfinite = false;
 
             if observer.accepted(t, &y, t_new, &y_new) {
-                let dense = build_dense(
-                    &mut f, t, h, &y, &y_new, &k1, &k6, &k7, &k8, &k9, &k10, &k11, &k12, &k13,
-                );
+                let ks = [&k1, &k6, &k7, &k8, &k9, &k10, &k11, &k12, &k13];
+                let dense = build_dense(&mut f, (t, h), &y, &y_new, ks);
                 stats.evaluations += 3;
                 observer.dense(&dense);
             }
@@ -646,24 +644,22 @@ fn all_finite<const N: usize>(v: &[f64; N]) -> bool {
 
 /// HINIT of `dop853.f`: a starting step from an explicit Euler step and the requirement
 /// `|h|^8 * max(|f0|, |f'|) = 0.01` in the weighted norm (one evaluation of `f`).
-#[allow(clippy::too_many_arguments)]
+/// `span` is the signed length of the integration, `(y1, f1)` scratch space.
 #[inline]
 fn hinit<const N: usize, F>(
     f: &mut F,
     t: f64,
     y: &[f64; N],
     f0: &[f64; N],
-    dir: f64,
-    hmax: f64,
-    m: usize,
-    rtol: f64,
-    atol: f64,
-    y1: &mut [f64; N],
-    f1: &mut [f64; N],
+    span: f64,
+    norm: &ErrorNorm,
+    (y1, f1): (&mut [f64; N], &mut [f64; N]),
 ) -> f64
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
+    let ErrorNorm { m, rtol, atol } = *norm;
+    let (dir, hmax) = (span.signum(), span.abs());
     let mut dnf = 0.0;
     let mut dny = 0.0;
     for i in 0..m {
@@ -696,28 +692,28 @@ where
     (100.0 * h.abs()).min(h1).min(hmax) * dir
 }
 
-/// Three more stages and the CONTD8 coefficients of the step `t -> t + h`.
-#[allow(clippy::too_many_arguments)]
+/// The weighted error norm's settings: the first `m` components, weights atol + rtol |y_i|.
+#[derive(Clone, Copy)]
+struct ErrorNorm {
+    m: usize,
+    rtol: f64,
+    atol: f64,
+}
+
+/// Three more stages and the CONTD8 coefficients of the step `t -> t + h` (`ks`: the stages
+/// k1, k6 .. k13).
 #[inline(never)]
 fn build_dense<const N: usize, F>(
     f: &mut F,
-    t: f64,
-    h: f64,
+    (t, h): (f64, f64),
     y: &[f64; N],
     y_new: &[f64; N],
-    k1: &[f64; N],
-    k6: &[f64; N],
-    k7: &[f64; N],
-    k8: &[f64; N],
-    k9: &[f64; N],
-    k10: &[f64; N],
-    k11: &[f64; N],
-    k12: &[f64; N],
-    k13: &[f64; N],
+    ks: [&[f64; N]; 9],
 ) -> DenseOutput<N>
 where
     F: FnMut(f64, &[f64; N], &mut [f64; N]),
 {
+    let [k1, k6, k7, k8, k9, k10, k11, k12, k13] = ks;
     let mut cont = [[0.0; N]; 8];
     for i in 0..N {
         let ydiff = y_new[i] - y[i];

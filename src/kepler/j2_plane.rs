@@ -26,7 +26,7 @@
 //! (`cargo run --release --example j2_plane_accuracy`): the plane taken lies within 2.9 degrees
 //! of the drawn orbit's on 35 (median 0.19), where the Keplerian plane is off by up to 52.
 
-use super::lambert::{Branch, Direction, LambertSolution, solve_lambert_branch};
+use super::lambert::{Direction, LambertSolution, Transfer, solve_lambert_branch};
 use crate::Vector3;
 use std::f64::consts::{PI, TAU};
 
@@ -57,17 +57,20 @@ pub fn line_frame(r0: &Vector3<f64>) -> [Vector3<f64>; 3] {
 /// [`NEAR_LINE_FACTOR`] J2 out-of-plane amplitudes of r0's line; `None` otherwise, or when the
 /// plane equation has no root of the leg's sense or the in-plane Lambert problem fails.
 /// `kepler` is the leg's Keplerian solution (N, branch, direction), whose orbit gives p and n.
-#[allow(clippy::too_many_arguments)]
+/// The transfer's normal is not used: the plane is the J2 one.
 pub fn j2_plane_solution(
     c: &J2Constants,
-    r0: &Vector3<f64>,
-    rf: &Vector3<f64>,
-    tof_s: f64,
-    revs: u32,
-    branch: Branch,
-    direction: Direction,
+    t: &Transfer,
     kepler: &Vector3<f64>,
 ) -> Option<LambertSolution> {
+    let (r0, rf) = (&t.r0, &t.rf);
+    let Transfer {
+        tof_s,
+        revs,
+        branch,
+        direction,
+        ..
+    } = *t;
     let [l1, l2, l3] = line_frame(r0);
     let (d2, d3) = (rf.dot(&l2), rf.dot(&l3));
     let h = r0.cross(kepler);
@@ -124,13 +127,7 @@ pub fn j2_plane_solution(
     let target = rf - n * rf.dot(&n);
     solve_lambert_branch(
         c.mu_km3_s2,
-        r0,
-        &target,
-        tof_s,
-        revs,
-        branch,
-        direction,
-        Some(&n),
+        &Transfer::new(*r0, target, tof_s, revs, branch, direction).with_normal(Some(n)),
     )
     .ok()
 }

@@ -659,21 +659,67 @@ pub fn solve_lambert(
     Ok(set)
 }
 
+/// The geometry of one Lambert problem (the central body's mu aside): from r0 to rf in
+/// `tof_s` with `revs` revolutions on `branch`, in `direction`, in `normal`'s plane when given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transfer {
+    /// Departure position, km.
+    pub r0: Vector3<f64>,
+    /// Arrival position, km.
+    pub rf: Vector3<f64>,
+    /// Time of flight, s.
+    pub tof_s: f64,
+    pub revs: u32,
+    pub branch: Branch,
+    pub direction: Direction,
+    /// Transfer-plane normal: it fixes the plane of 180/360-degree transfers and the sense
+    /// of others (`None`: from r0 x rf and `direction`).
+    pub normal: Option<Vector3<f64>>,
+}
+
+impl Transfer {
+    /// The transfer in the plane r0 x rf (no normal).
+    pub fn new(
+        r0: Vector3<f64>,
+        rf: Vector3<f64>,
+        tof_s: f64,
+        revs: u32,
+        branch: Branch,
+        direction: Direction,
+    ) -> Self {
+        Transfer {
+            r0,
+            rf,
+            tof_s,
+            revs,
+            branch,
+            direction,
+            normal: None,
+        }
+    }
+
+    /// The same transfer with a plane normal.
+    pub fn with_normal(self, normal: Option<Vector3<f64>>) -> Self {
+        Transfer { normal, ..self }
+    }
+}
+
 /// One solution: `revs` revolutions on `branch` (`Single` for 0, `Left`/`Right` for N >= 1).
 /// Cheaper than [`solve_lambert`] when only one is needed. Returns
 /// [`LambertError::Infeasible`] with the minimum time of flight when N revolutions cannot be
 /// made in `tof_s`; other errors as [`solve_lambert`].
-#[allow(clippy::too_many_arguments)]
-pub fn solve_lambert_branch(
-    mu: f64,
-    r0: &Vector3<f64>,
-    rf: &Vector3<f64>,
-    tof_s: f64,
-    revs: u32,
-    branch: Branch,
-    direction: Direction,
-    normal_hint: Option<&Vector3<f64>>,
-) -> Result<LambertSolution, LambertError> {
+pub fn solve_lambert_branch(mu: f64, t: &Transfer) -> Result<LambertSolution, LambertError> {
+    let Transfer {
+        r0,
+        rf,
+        tof_s,
+        revs,
+        branch,
+        direction,
+        normal,
+    } = t;
+    let (tof_s, revs, branch) = (*tof_s, *revs, *branch);
+    let normal_hint = normal.as_ref();
     if (revs == 0) != (branch == Branch::Single) {
         return Err(LambertError::Invalid {
             field: "branch",
@@ -685,7 +731,7 @@ pub fn solve_lambert_branch(
             value: branch.to_string(),
         });
     }
-    let geo = Geometry::new(mu, r0, rf, direction, normal_hint)?;
+    let geo = Geometry::new(mu, r0, rf, *direction, normal_hint)?;
     let t = geo.nondim_tof(tof_s)?;
     match geo.feasibility(t, revs) {
         Feasibility::Yes(xm) => {

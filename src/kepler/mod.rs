@@ -33,7 +33,7 @@ pub use elements::{
 pub use kepler_propagate::{KeplerError, propagate_kepler, stumpff};
 pub use lambert::{
     Branch, DEGENERATE_SIN, Direction, InfeasibleRevs, LambertError, LambertSet, LambertSolution,
-    MAX_REVS_LIMIT, min_tof_s, solve_lambert, solve_lambert_branch,
+    MAX_REVS_LIMIT, Transfer, min_tof_s, solve_lambert, solve_lambert_branch,
 };
 pub use mean_elements::{
     MeanAnomalyElements, mean_elements_from_state, mean_to_osculating, osculating_to_mean,

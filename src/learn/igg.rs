@@ -13,8 +13,8 @@ use super::model_file::Model;
 use super::ranges::SampleRanges;
 use crate::Vector3;
 use crate::body::Body;
+use crate::kepler::Transfer;
 use crate::kepler::j2_plane::{J2Constants, j2_plane_solution};
-use crate::kepler::{Branch, Direction};
 
 /// A model ready to produce guesses, with the facts its metadata records.
 #[derive(Clone, Debug)]
@@ -122,21 +122,11 @@ impl GuessModel {
 /// or, when rf lies near r0's line, `v_d` moved into the first-order secular J2 plane
 /// ([`j2_plane_solution`]), where the Keplerian plane may be tens of degrees off. The caller
 /// propagates it under J2 for the network's drf input, as it would `v_d`.
-#[allow(clippy::too_many_arguments)]
-pub fn prior_velocity(
-    body: &Body,
-    r0: &Vector3<f64>,
-    rf: &Vector3<f64>,
-    tof_s: f64,
-    revs: u32,
-    branch: Branch,
-    direction: Direction,
-    v_d: &Vector3<f64>,
-) -> Vector3<f64> {
+pub fn prior_velocity(body: &Body, t: &Transfer, v_d: &Vector3<f64>) -> Vector3<f64> {
     let c = J2Constants {
         mu_km3_s2: body.mu_km3_s2,
         radius_km: body.radius_km,
         j2: body.j2,
     };
-    j2_plane_solution(&c, r0, rf, tof_s, revs, branch, direction, v_d).map_or(*v_d, |s| s.v0)
+    j2_plane_solution(&c, t, v_d).map_or(*v_d, |s| s.v0)
 }

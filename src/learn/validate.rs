@@ -17,7 +17,7 @@ use super::samples::{Sample, direction_of, family_matched};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
-use crate::kepler::to_spherical;
+use crate::kepler::{Transfer, to_spherical};
 use serde::Serialize;
 
 /// Mean, population standard deviation, median and maximum of a list.
@@ -111,7 +111,9 @@ pub fn network_guess(model: &GuessModel, s: &Sample, opts: &PropagationOptions) 
     let body = &model.body;
     let direction = direction_of(&State::new(s.r0, s.v0));
     let prior = prior_velocity(
-        body, &s.r0, &s.rf, s.tof_s, s.revs, s.branch, direction, &s.v_d,
+        body,
+        &Transfer::new(s.r0, s.rf, s.tof_s, s.revs, s.branch, direction),
+        &s.v_d,
     );
     let moved = (prior != s.v_d)
         .then(|| propagate(body, &State::new(s.r0, prior), s.tof_s, opts).ok())

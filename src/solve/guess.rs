@@ -57,16 +57,7 @@ pub fn network_start(
     // A given normal names the plane.
     let prior = match leg.normal {
         Some(_) => v_d,
-        None => prior_velocity(
-            &leg.body,
-            &leg.r0,
-            &leg.rf,
-            leg.tof_s,
-            leg.revs,
-            leg.branch,
-            leg.direction,
-            &v_d,
-        ),
+        None => prior_velocity(&leg.body, &leg.transfer(), &v_d),
     };
     let saved = sh.iteration_propagation;
     sh.iteration_propagation = prop;

@@ -25,7 +25,7 @@
 use crate::Vector3;
 use crate::body::Body;
 use crate::kepler::{
-    Branch, DEGENERATE_SIN, Direction, LambertError, LambertSolution, min_tof_s,
+    Branch, DEGENERATE_SIN, Direction, LambertError, LambertSolution, Transfer, min_tof_s,
     solve_lambert_branch,
 };
 
@@ -255,19 +255,28 @@ impl Leg {
         Ok(())
     }
 
+    /// The leg's transfer geometry (r0 to rf), for the Keplerian layer.
+    pub fn transfer(&self) -> Transfer {
+        self.transfer_to(&self.rf)
+    }
+
+    /// The leg's transfer with `target` in place of rf.
+    pub fn transfer_to(&self, target: &Vector3<f64>) -> Transfer {
+        Transfer {
+            r0: self.r0,
+            rf: *target,
+            tof_s: self.tof_s,
+            revs: self.revs,
+            branch: self.branch,
+            direction: self.direction,
+            normal: self.normal,
+        }
+    }
+
     /// The Keplerian Lambert solution to `target` with this leg's revolutions, branch,
     /// direction and normal.
     pub fn lambert_to(&self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
-        solve_lambert_branch(
-            self.body.mu_km3_s2,
-            &self.r0,
-            target,
-            self.tof_s,
-            self.revs,
-            self.branch,
-            self.direction,
-            self.normal.as_ref(),
-        )
+        solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target))
     }
 
     /// A Lambert-solver error on this leg, as a [`LegError`] naming the field.

@@ -446,13 +446,7 @@ impl<'a> Shooter<'a> {
         let leg = self.leg;
         crate::kepler::solve_lambert_branch(
             leg.body.mu_km3_s2,
-            &leg.r0,
-            target,
-            leg.tof_s,
-            leg.revs,
-            leg.branch,
-            leg.direction,
-            Some(normal),
+            &leg.transfer_to(target).with_normal(Some(*normal)),
         )
     }
 

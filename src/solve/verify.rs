@@ -20,7 +20,7 @@ use super::{Leg, Status};
 use crate::Vector3;
 use crate::dynamics::sundman::propagate_sundman_swept;
 use crate::dynamics::{Propagation, PropagationError, PropagationOptions, State};
-use crate::kepler::{Branch, Direction, solve_lambert_branch, swept_angle_rad};
+use crate::kepler::{Branch, Direction, Transfer, solve_lambert_branch, swept_angle_rad};
 use std::f64::consts::TAU;
 use std::fmt;
 
@@ -203,13 +203,8 @@ pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
     let kepler = |revs: u32, branch: Branch| {
         solve_lambert_branch(
             mu,
-            &leg.r0,
-            &leg.rf,
-            leg.tof_s,
-            revs,
-            branch,
-            direction,
-            leg.normal.as_ref(),
+            &Transfer::new(leg.r0, leg.rf, leg.tof_s, revs, branch, direction)
+                .with_normal(leg.normal),
         )
         .ok()
     };
