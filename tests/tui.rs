@@ -15,8 +15,8 @@ use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;
 use j2lambert::tui::fig3_view::{Curve, Fig3View};
 use j2lambert::tui::theme::{Palette, Theme};
-use j2lambert::tui::worker::{TrajectorySet, Worker, WorkerMsg};
-use j2lambert::tui::{EventSource, Runner, buffer_text, capture, run_loop};
+use j2lambert::tui::worker::{TrajectorySet, WorkerMsg};
+use j2lambert::tui::{EventSource, Runner, buffer_text, capture, run_loop, spawn_worker};
 use j2lambert::tui::{fig3, fig3_run};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -565,7 +565,7 @@ fn event_loop_open_edit_solve_cancel_resize_save_quit() {
 
     let lib = library();
     let (tx, rx) = channel();
-    let mut worker = Worker::spawn(lib.clone(), tx);
+    let mut worker = spawn_worker(lib.clone(), tx);
     let mut a = App::new(
         lib,
         Theme::default(),
@@ -651,7 +651,7 @@ fn event_loop_open_edit_solve_cancel_resize_save_quit() {
 fn event_loop_cancel_keeps_what_was_solved_and_resize_redraws() {
     let lib = library();
     let (tx, rx) = channel();
-    let mut worker = Worker::spawn(lib.clone(), tx);
+    let mut worker = spawn_worker(lib.clone(), tx);
     let mut a = App::new(
         lib,
         Theme::default(),

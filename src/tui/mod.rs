@@ -4,7 +4,8 @@
 //! - [`app`]: the state and its update function (no I/O; returns [`app::Effect`]s);
 //!   [`form`]: the leg edit form's state; [`input`]: a one-line text input;
 //! - [`event`]: keys, resizes, ticks and worker messages on one channel;
-//! - [`worker`]: the solver thread, with a cancel flag;
+//! - [`worker`]: the solver thread, with a cancel flag; it knows nothing of [`event`], the run
+//!   loop wraps its messages ([`spawn_worker`]);
 //! - [`ui`]: rendering, one file per pane or popup; [`theme`]: every style;
 //! - [`terminal`]: raw mode and the alternate screen, restored on exit, error and panic;
 //! - this file: the run loop, generic over the backend and the event source so tests drive
@@ -39,7 +40,7 @@ use ratatui::backend::{Backend, CrosstermBackend, TestBackend};
 use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
-use std::sync::mpsc::{Receiver, channel};
+use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::{Duration, Instant};
 use theme::Theme;
 use worker::Worker;
@@ -55,6 +56,12 @@ impl EventSource for Receiver<Event> {
     fn next_event(&mut self, _app: &App) -> Option<Event> {
         self.recv().ok()
     }
+}
+
+/// Starts the solver worker with its messages sent to `events` as [`Event::Worker`]; it
+/// stops once the receiver is gone.
+pub fn spawn_worker(library: Arc<ModelLibrary>, events: Sender<Event>) -> Worker {
+    Worker::spawn(library, move |m| events.send(Event::Worker(m)).is_ok())
 }
 
 /// A backend that can be told the terminal's new size (the real one finds out by itself).
@@ -213,7 +220,7 @@ pub fn run(
     let mut guard = terminal::setup()?;
     let (tx, mut rx) = channel();
     event::spawn_input_and_ticks(tx.clone());
-    let mut worker = Worker::spawn(library, tx);
+    let mut worker = spawn_worker(library, tx);
     let start = Instant::now();
     let clock = move || start.elapsed();
     run_loop(

@@ -1,12 +1,13 @@
 //! The solver worker: one background thread that runs [`Job`]s and streams [`WorkerMsg`]s back
-//! on the app's event channel, so the UI keeps drawing and taking keys while it solves.
+//! through a callback, so the UI keeps drawing and taking keys while it solves. It does not
+//! know the UI's event type: the TUI's callback wraps each message into its events
+//! ([`super::spawn_worker`]).
 //!
 //! A job is cancelled through its flag ([`Worker::cancel`]); the worker checks it between two
 //! solves (one leg by one method) and between two revolution counts of a benchmark, so a
 //! cancel takes effect within one solve. Results that arrived before the cancel are kept by the
 //! app. Nothing here is physics: it calls the library's solve, trajectory sampling and bench.
 
-use super::event::Event;
 use crate::Vector3;
 use crate::bench;
 use crate::body::Body;
@@ -119,13 +120,16 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Starts the worker thread; it sends every message as [`Event::Worker`] on `events` and
-    /// ends when this handle is dropped.
-    pub fn spawn(library: Arc<ModelLibrary>, events: Sender<Event>) -> Worker {
+    /// Starts the worker thread; it hands every message to `sink` (false: nobody listens
+    /// any more, stop the job) and ends when this handle is dropped.
+    pub fn spawn(
+        library: Arc<ModelLibrary>,
+        sink: impl Fn(WorkerMsg) -> bool + Send + 'static,
+    ) -> Worker {
         let (tx, rx) = channel();
         std::thread::Builder::new()
             .name(super::terminal::WORKER_THREAD.into())
-            .spawn(move || worker_loop(rx, &library, &events))
+            .spawn(move || worker_loop(rx, &library, &sink))
             .expect("spawn the worker thread");
         Worker {
             jobs: tx,
@@ -151,13 +155,12 @@ impl Worker {
 fn worker_loop(
     rx: Receiver<(JobId, Job, Arc<AtomicBool>)>,
     library: &ModelLibrary,
-    events: &Sender<Event>,
+    send: &dyn Fn(WorkerMsg) -> bool,
 ) {
     while let Ok((id, job, cancel)) = rx.recv() {
-        let send = |m: WorkerMsg| events.send(Event::Worker(m)).is_ok();
         let start = Instant::now();
         let run = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_job(id, &job, &cancel, library, &send)
+            run_job(id, &job, &cancel, library, send)
         }));
         let cancelled = match run {
             Ok(c) => c,
