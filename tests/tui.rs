@@ -999,3 +999,128 @@ fn fig3_narrow_and_tiny_screens_still_draw() {
     let shown = fig3_run::capture(&Fig3View::new(odd, Theme::default()), 80, 24);
     assert!(shown.contains("1e-3") && shown.contains("1e-2"), "{shown}");
 }
+
+// ---- the key table ---------------------------------------------------------------------
+
+#[test]
+fn the_readme_key_table_is_the_key_table() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md"))
+        .expect("README.md");
+    let table = j2lambert::tui::keys::markdown_table();
+    let whole = readme.find(&table).is_some_and(|at| {
+        // The whole table, with no stale row before or after it.
+        readme[..at].ends_with("\n\n") && !readme[at + table.len()..].starts_with('|')
+    });
+    assert!(
+        whole,
+        "README.md's key table (its TUI section) must be the one src/tui/keys.rs renders:\n\n{table}"
+    );
+}
+
+#[test]
+fn keys_cycle_panes_and_plots_move_and_delete_legs_and_close_popups() {
+    let mut a = app();
+    assert_eq!(a.focus, Pane::Legs);
+    let focus = |a: &mut App, ev: KeyCode| {
+        (0..5)
+            .map(|_| {
+                a.update(key(ev));
+                a.focus
+            })
+            .collect::<Vec<_>>()
+    };
+    use Pane::{Bodies, Legs, Plots, Results};
+    assert_eq!(
+        focus(&mut a, KeyCode::Tab),
+        [Results, Plots, Bodies, Legs, Results]
+    );
+    assert_eq!(
+        focus(&mut a, KeyCode::BackTab),
+        [Legs, Bodies, Plots, Results, Legs]
+    );
+    for (c, p) in ['1', '2', '3', '4'].into_iter().zip(Pane::ALL) {
+        a.update(Event::char(c));
+        assert_eq!(a.focus, p);
+    }
+
+    // Plots: → l p forward, ← h back, wrapping; ↑↓ step the variant.
+    assert_eq!(a.focus, Plots);
+    let mut plots = Vec::new();
+    for ev in [
+        key(KeyCode::Right),
+        Event::char('p'),
+        Event::char('l'),
+        key(KeyCode::Left),
+        Event::char('h'),
+    ] {
+        a.update(ev);
+        plots.push(a.plot);
+    }
+    use PlotKind::{Bench, Residual, Trajectory};
+    assert_eq!(plots, [Trajectory, Bench, Residual, Bench, Trajectory]);
+    a.leg_sel = 2; // every revolution count: many variants
+    let n = a.variant_count();
+    assert!(n > 2, "{n}");
+    a.update(key(KeyCode::Down));
+    assert_eq!(a.variant_sel, 1);
+    a.update(Event::char('k'));
+    a.update(Event::char('k'));
+    assert_eq!(a.variant_sel, n - 1);
+
+    // Legs: Shift-↑ / Shift-↓ move the leg; in Results Shift-↑ is a plain ↑.
+    a.update(Event::char('2'));
+    a.leg_sel = 1;
+    let name = a.legs[1].name.clone();
+    let shifted = |c| Event::Key(KeyEvent::new(c, KeyModifiers::SHIFT));
+    a.update(shifted(KeyCode::Up));
+    assert_eq!((a.leg_sel, a.legs[0].name.as_str()), (0, name.as_str()));
+    a.update(shifted(KeyCode::Down));
+    assert_eq!((a.leg_sel, a.legs[1].name.as_str()), (1, name.as_str()));
+    a.update(Event::char('3'));
+    a.method_sel = 2;
+    a.update(shifted(KeyCode::Up));
+    assert_eq!(a.method_sel, 1);
+    assert_eq!(a.legs[1].name, name);
+
+    // x then Delete deletes; a key in between disarms the x.
+    a.update(Event::char('2'));
+    let n = a.legs.len();
+    a.update(Event::char('x'));
+    a.update(key(KeyCode::Delete));
+    assert_eq!(a.legs.len(), n - 1);
+    a.update(Event::char('x'));
+    a.update(Event::char('j'));
+    a.update(Event::char('x'));
+    assert_eq!(a.legs.len(), n - 1);
+    a.update(key(KeyCode::Esc));
+
+    // The help closes on Esc, ?, q and Enter, and other keys do nothing while it is open.
+    for k in [
+        KeyCode::Esc,
+        KeyCode::Char('?'),
+        KeyCode::Char('q'),
+        KeyCode::Enter,
+    ] {
+        a.update(Event::char('?'));
+        assert_eq!(a.popup, Some(Popup::Help));
+        a.update(key(k));
+        assert_eq!(a.popup, None, "{k:?}");
+    }
+    assert!(!a.should_quit);
+    a.update(Event::char('?'));
+    let effects = a.update(Event::char('r'));
+    assert!(effects.is_empty() && a.running.is_none());
+    assert_eq!(a.popup, Some(Popup::Help));
+    a.update(key(KeyCode::Esc));
+
+    // An error closes on any key, which does nothing else; Ctrl-C quits from any popup.
+    a.popup = Some(Popup::Error {
+        title: "t".into(),
+        text: "x".into(),
+    });
+    let effects = a.update(Event::char('r'));
+    assert!(effects.is_empty() && a.running.is_none() && a.popup.is_none());
+    a.update(Event::char('o'));
+    let effects = a.update(Event::ctrl('c'));
+    assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
+}

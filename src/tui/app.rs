@@ -1,7 +1,8 @@
 //! The app's state and its update function: every key, worker message and file result goes
 //! through [`App::update`], which changes the state and returns the [`Effect`]s (start a job,
 //! cancel it, open or save a file, quit) for the run loop to carry out. No I/O happens here, so
-//! the whole app can be driven and inspected in tests.
+//! the whole app can be driven and inspected in tests. A key acts through the [`Action`] the
+//! key table ([`super::keys`]) binds it to in the screen, pane or popup it is pressed in.
 //!
 //! Results are kept per leg under a stable id, so they follow a leg that is moved; a leg's
 //! revision goes up with each edit, and results of an older revision stay on screen marked
@@ -11,6 +12,8 @@
 use super::event::Event;
 use super::form::EditForm;
 use super::input::TextInput;
+use super::keys::{self, Action, Context};
+pub use super::pane::{Pane, PlotKind};
 use super::theme::Theme;
 use super::worker::{Job, JobId, SolveItem, TrajectorySet, WorkerMsg, bench_config};
 use crate::bench;
@@ -20,60 +23,11 @@ use crate::scenario::{
     BodySpec, BranchChoice, Endpoint, LegResult, LegSpec, Loaded, PlannedLeg, Revs, Scenario,
 };
 use crate::solve::{Method, SolveOptions};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::KeyEvent;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
-
-/// The four panes, in Tab order.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Pane {
-    Bodies,
-    Legs,
-    Results,
-    Plots,
-}
-
-impl Pane {
-    pub const ALL: [Pane; 4] = [Pane::Bodies, Pane::Legs, Pane::Results, Pane::Plots];
-
-    pub fn title(self) -> &'static str {
-        match self {
-            Pane::Bodies => "Bodies",
-            Pane::Legs => "Legs",
-            Pane::Results => "Results",
-            Pane::Plots => "Plots",
-        }
-    }
-
-    fn index(self) -> usize {
-        Pane::ALL.iter().position(|p| *p == self).unwrap_or(0)
-    }
-}
-
-/// The plot the Plots pane shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum PlotKind {
-    /// Terminal miss against iteration, per method (log scale).
-    Residual,
-    /// The arcs in the xy and xz planes.
-    Trajectory,
-    /// Iterations and time against revolution count, from a benchmark run.
-    Bench,
-}
-
-impl PlotKind {
-    pub const ALL: [PlotKind; 3] = [PlotKind::Residual, PlotKind::Trajectory, PlotKind::Bench];
-
-    pub fn title(self) -> &'static str {
-        match self {
-            PlotKind::Residual => "residual",
-            PlotKind::Trajectory => "trajectory",
-            PlotKind::Bench => "benchmark",
-        }
-    }
-}
 
 /// How a message in the status line reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -283,8 +237,9 @@ pub struct App {
     pub ticks: u64,
     /// Terminal size (columns, rows) at the last draw.
     pub size: (u16, u16),
-    /// A key pressed once that must be pressed again to act (q with unsaved changes, x).
-    armed: Option<char>,
+    /// An action asked for once that must be asked for again to act (quit with unsaved
+    /// changes, delete a leg).
+    armed: Option<Action>,
     next_job: JobId,
     next_leg_id: u64,
     pub should_quit: bool,
@@ -703,30 +658,40 @@ impl App {
     }
 
     fn on_key(&mut self, key: KeyEvent) -> Vec<Effect> {
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        if ctrl && key.code == KeyCode::Char('c') {
+        if keys::lookup(&[Context::Anywhere], &key) == Some(Action::ForceQuit) {
             self.should_quit = true;
             return vec![Effect::Cancel, Effect::Quit];
         }
         if let Some(popup) = self.popup.take() {
             return self.on_popup_key(popup, key);
         }
+        // Every key disarms a pending second press; the action still sees what was armed.
         let armed = self.armed.take();
-        match key.code {
-            KeyCode::Char('q') => {
-                if self.dirty && armed != Some('q') {
-                    self.armed = Some('q');
+        let chain = [Context::Main, Context::Pane(self.focus), Context::AnyPane];
+        match keys::lookup(&chain, &key) {
+            Some(action) => self.on_action(action, armed),
+            None => Vec::new(),
+        }
+    }
+
+    /// Carries out an action of the main screen; `armed` is the action asked for by the
+    /// previous key, if it wanted confirming.
+    fn on_action(&mut self, action: Action, armed: Option<Action>) -> Vec<Effect> {
+        match action {
+            Action::Quit => {
+                if self.dirty && armed != Some(Action::Quit) {
+                    self.armed = Some(Action::Quit);
                     self.warn("unsaved changes: press q again to quit without saving, s to save");
                     return Vec::new();
                 }
                 self.should_quit = true;
                 vec![Effect::Cancel, Effect::Quit]
             }
-            KeyCode::Char('?') => {
+            Action::Help => {
                 self.popup = Some(Popup::Help);
                 Vec::new()
             }
-            KeyCode::Esc => {
+            Action::Cancel => {
                 if let Some(r) = &mut self.running {
                     r.cancelling = true;
                     self.info("cancelling…");
@@ -736,22 +701,22 @@ impl App {
                     Vec::new()
                 }
             }
-            KeyCode::Tab => {
-                self.set_focus(Pane::ALL[(self.focus.index() + 1) % 4]);
+            Action::NextPane => {
+                self.set_focus(self.focus.next());
                 Vec::new()
             }
-            KeyCode::BackTab => {
-                self.set_focus(Pane::ALL[(self.focus.index() + 3) % 4]);
+            Action::PrevPane => {
+                self.set_focus(self.focus.prev());
                 Vec::new()
             }
-            KeyCode::Char(c @ '1'..='4') => {
-                self.set_focus(Pane::ALL[c as usize - '1' as usize]);
+            Action::Focus(pane) => {
+                self.set_focus(pane);
                 Vec::new()
             }
-            KeyCode::Char('r') => self.solve_selected(),
-            KeyCode::Char('R') => self.solve_tour(),
-            KeyCode::Char('b') => self.start_bench(),
-            KeyCode::Char('o') => {
+            Action::SolveLeg => self.solve_selected(),
+            Action::SolveTour => self.solve_tour(),
+            Action::Bench => self.start_bench(),
+            Action::Open => {
                 let dir = match &self.source {
                     Source::File(p) => p
                         .parent()
@@ -767,18 +732,21 @@ impl App {
                 }));
                 Vec::new()
             }
-            KeyCode::Char('s') => match &self.source {
+            Action::Save => match &self.source {
                 Source::File(p) => vec![Effect::Save(p.clone(), Box::new(self.scenario.clone()))],
                 Source::Shipped(_) => {
                     self.save_as_prompt();
                     Vec::new()
                 }
             },
-            KeyCode::Char('S') => {
+            Action::SaveAs => {
                 self.save_as_prompt();
                 Vec::new()
             }
-            _ => self.on_pane_key(key, armed),
+            _ => {
+                self.on_pane_action(action, armed);
+                Vec::new()
+            }
         }
     }
 
@@ -799,18 +767,20 @@ impl App {
     fn on_popup_key(&mut self, popup: Popup, key: KeyEvent) -> Vec<Effect> {
         match popup {
             Popup::Help => {
-                if !matches!(
-                    key.code,
-                    KeyCode::Esc | KeyCode::Char('?') | KeyCode::Char('q') | KeyCode::Enter
-                ) {
+                if keys::lookup(&[Context::HelpPopup], &key) != Some(Action::ClosePopup) {
                     self.popup = Some(Popup::Help);
                 }
                 Vec::new()
             }
-            Popup::Error { .. } => Vec::new(),
-            Popup::Prompt(mut p) => match key.code {
-                KeyCode::Esc => Vec::new(),
-                KeyCode::Enter => {
+            Popup::Error { title, text } => {
+                if keys::lookup(&[Context::ErrorPopup], &key) != Some(Action::ClosePopup) {
+                    self.popup = Some(Popup::Error { title, text });
+                }
+                Vec::new()
+            }
+            Popup::Prompt(mut p) => match keys::lookup(&[Context::Prompt], &key) {
+                Some(Action::ClosePopup) => Vec::new(),
+                Some(Action::Submit) => {
                     let text = p.input.text.trim().to_string();
                     if text.is_empty() {
                         self.popup = Some(Popup::Prompt(p));
@@ -885,72 +855,47 @@ impl App {
         }
     }
 
-    fn on_pane_key(&mut self, key: KeyEvent, armed: Option<char>) -> Vec<Effect> {
-        let up = matches!(key.code, KeyCode::Up | KeyCode::Char('k'));
-        let down = matches!(key.code, KeyCode::Down | KeyCode::Char('j'));
-        let left = matches!(key.code, KeyCode::Left | KeyCode::Char('h'));
-        let right = matches!(key.code, KeyCode::Right | KeyCode::Char('l'));
+    /// An action of the focused pane: the directions move what that pane selects.
+    fn on_pane_action(&mut self, action: Action, armed: Option<Action>) {
         let step = |sel: usize, n: usize| -> usize {
-            if n == 0 {
-                0
-            } else if up {
-                sel.saturating_sub(1)
-            } else if down {
-                (sel + 1).min(n - 1)
-            } else {
-                sel.min(n - 1)
+            match action {
+                _ if n == 0 => 0,
+                Action::Up => sel.saturating_sub(1),
+                Action::Down => (sel + 1).min(n - 1),
+                _ => sel.min(n - 1),
             }
         };
-        match self.focus {
-            Pane::Bodies => {
-                if key.code == KeyCode::Enter {
-                    self.pick_body();
-                } else {
-                    self.body_sel = step(self.body_sel, self.bodies.len());
+        let sideways = matches!(action, Action::Left | Action::Right);
+        match (self.focus, action) {
+            (Pane::Bodies, Action::PickBody) => self.pick_body(),
+            (Pane::Bodies, _) => self.body_sel = step(self.body_sel, self.bodies.len()),
+            (Pane::Legs, Action::EditLeg) => self.open_form(),
+            (Pane::Legs, Action::AddLeg) => self.add_leg(),
+            (Pane::Legs, Action::DuplicateLeg) => self.duplicate_leg(),
+            (Pane::Legs, Action::DeleteLeg) => self.delete_leg(armed == Some(Action::DeleteLeg)),
+            (Pane::Legs, Action::MoveLegUp) => self.move_leg(true),
+            (Pane::Legs, Action::MoveLegDown) => self.move_leg(false),
+            (Pane::Legs, _) => {
+                let before = self.leg_sel;
+                self.leg_sel = step(self.leg_sel, self.legs.len());
+                if before != self.leg_sel {
+                    self.variant_sel = 0;
+                }
+                if sideways {
+                    self.step_variant(action == Action::Right);
                 }
             }
-            Pane::Legs => match key.code {
-                KeyCode::Enter => self.open_form(),
-                KeyCode::Char('a') => self.add_leg(),
-                KeyCode::Char('d') => self.duplicate_leg(),
-                KeyCode::Char('x') | KeyCode::Delete => self.delete_leg(armed == Some('x')),
-                KeyCode::Char('K') => self.move_leg(true),
-                KeyCode::Char('J') => self.move_leg(false),
-                KeyCode::Up if key.modifiers.contains(KeyModifiers::SHIFT) => self.move_leg(true),
-                KeyCode::Down if key.modifiers.contains(KeyModifiers::SHIFT) => {
-                    self.move_leg(false)
-                }
-                _ => {
-                    let before = self.leg_sel;
-                    self.leg_sel = step(self.leg_sel, self.legs.len());
-                    if before != self.leg_sel {
-                        self.variant_sel = 0;
-                    }
-                    if left || right {
-                        self.step_variant(right);
-                    }
-                }
-            },
-            Pane::Results => {
+            (Pane::Results, _) => {
                 self.method_sel = step(self.method_sel, self.methods().len());
-                if left || right {
-                    self.step_variant(right);
+                if sideways {
+                    self.step_variant(action == Action::Right);
                 }
             }
-            Pane::Plots => {
-                if left || right || key.code == KeyCode::Char('p') {
-                    let k = PlotKind::ALL
-                        .iter()
-                        .position(|p| *p == self.plot)
-                        .unwrap_or(0);
-                    let k = if left { k + 2 } else { k + 1 };
-                    self.plot = PlotKind::ALL[k % 3];
-                } else if up || down {
-                    self.step_variant(down);
-                }
-            }
+            (Pane::Plots, Action::Left) => self.plot = self.plot.prev(),
+            (Pane::Plots, Action::Right | Action::NextPlot) => self.plot = self.plot.next(),
+            (Pane::Plots, Action::Up | Action::Down) => self.step_variant(action == Action::Down),
+            (Pane::Plots, _) => {}
         }
-        Vec::new()
     }
 
     fn step_variant(&mut self, forward: bool) {
@@ -1040,7 +985,7 @@ impl App {
             return;
         };
         if !confirmed {
-            self.armed = Some('x');
+            self.armed = Some(Action::DeleteLeg);
             let solved = if self.results.contains_key(&slot.id) {
                 " and its results"
             } else {

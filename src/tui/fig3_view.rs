@@ -4,8 +4,8 @@
 
 use super::event::Event;
 use super::fig3::Fig3Data;
+use super::keys::{self, Action, Context};
 use super::theme::Theme;
-use crossterm::event::{KeyCode, KeyModifiers};
 
 /// Which MSE the chart plots.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -71,12 +71,9 @@ impl Fig3View {
     /// everything else (resizes included: the next draw fits the new size) changes nothing.
     pub fn update(&mut self, event: &Event) {
         let Event::Key(k) = event else { return };
-        match k.code {
-            KeyCode::Char('q') | KeyCode::Esc => self.should_quit = true,
-            KeyCode::Char('c') if k.modifiers.contains(KeyModifiers::CONTROL) => {
-                self.should_quit = true
-            }
-            KeyCode::Char('t') => self.curve = self.curve.toggled(),
+        match keys::lookup(&[Context::Anywhere, Context::Fig3], k) {
+            Some(Action::Quit | Action::ForceQuit) => self.should_quit = true,
+            Some(Action::ToggleCurve) => self.curve = self.curve.toggled(),
             _ => {}
         }
     }

@@ -5,8 +5,9 @@
 //! takes a second apply. Nothing changes in the scenario until the app applies the result.
 
 use super::input::TextInput;
+use super::keys::{self, Action, Context};
 use crate::scenario::{LegSpec, Scenario};
-use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use crossterm::event::KeyEvent;
 
 /// One field of the form.
 #[derive(Clone, Debug, PartialEq)]
@@ -139,21 +140,21 @@ impl EditForm {
     }
 
     /// Handles a key; `scenario` and `index` (the leg's position) are for the plan check.
+    /// Keys the table does not bind in the form edit the selected field.
     pub fn handle(&mut self, key: &KeyEvent, scenario: &Scenario, index: usize) -> Outcome {
         let n = self.fields.len();
-        let ctrl = key.modifiers.contains(KeyModifiers::CONTROL);
-        match key.code {
-            KeyCode::Esc => return Outcome::Discard,
-            KeyCode::Char('s') if ctrl => return self.try_apply(scenario, index),
-            KeyCode::Up | KeyCode::BackTab => {
+        match keys::lookup(&[Context::Form], key) {
+            Some(Action::Discard) => return Outcome::Discard,
+            Some(Action::Apply) => return self.try_apply(scenario, index),
+            Some(Action::PrevField) => {
                 self.check(self.sel);
                 self.sel = self.sel.checked_sub(1).unwrap_or(n);
             }
-            KeyCode::Down | KeyCode::Tab => {
+            Some(Action::NextField) => {
                 self.check(self.sel);
                 self.sel = (self.sel + 1) % (n + 1);
             }
-            KeyCode::Enter => {
+            Some(Action::Check) => {
                 if self.sel == n {
                     return self.try_apply(scenario, index);
                 }
@@ -177,6 +178,7 @@ impl EditForm {
 mod tests {
     use super::*;
     use crate::scenario::shipped;
+    use crossterm::event::{KeyCode, KeyModifiers};
 
     fn key(c: KeyCode) -> KeyEvent {
         KeyEvent::new(c, KeyModifiers::NONE)

@@ -2,7 +2,10 @@
 //! background, compare the methods at a glance.
 //!
 //! - [`app`]: the state and its update function (no I/O; returns [`app::Effect`]s);
-//!   [`form`]: the leg edit form's state; [`input`]: a one-line text input;
+//!   [`form`]: the leg edit form's state; [`input`]: a one-line text input; [`pane`]: the
+//!   panes and plots, cycled in order;
+//! - [`keys`]: the key table, which every key handler, the help, the hints and the README's
+//!   key table are read from;
 //! - [`event`]: keys, resizes, ticks and worker messages on one channel;
 //! - [`worker`]: the solver thread, with a cancel flag; it knows nothing of [`event`], the run
 //!   loop wraps its messages ([`spawn_worker`]);
@@ -26,6 +29,8 @@ pub mod fig3_run;
 pub mod fig3_view;
 pub mod form;
 pub mod input;
+pub mod keys;
+pub mod pane;
 pub mod terminal;
 pub mod theme;
 pub mod ui;

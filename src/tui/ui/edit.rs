@@ -4,6 +4,7 @@
 use super::centered;
 use crate::tui::app::App;
 use crate::tui::form::EditForm;
+use crate::tui::keys::{self, Context};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Modifier;
@@ -86,16 +87,16 @@ pub fn draw(f: &mut Frame, app: &App, form: &EditForm, area: Rect) {
             t.warn(),
         ));
     }
-    footer.push(Line::from(vec![
-        Span::styled("↑↓", t.key()),
-        Span::styled(" field  ", t.dim()),
-        Span::styled("Enter", t.key()),
-        Span::styled(" check, next  ", t.dim()),
-        Span::styled("Ctrl-S", t.key()),
-        Span::styled(" apply  ", t.dim()),
-        Span::styled("Esc", t.key()),
-        Span::styled(" discard", t.dim()),
-    ]));
+    // The form's own keys, flush left and without a trailing gap so they wrap tidily.
+    let items = keys::hints(Context::Form, false);
+    let last = items.len().saturating_sub(1);
+    let mut spans = Vec::new();
+    for (k, h) in items.into_iter().enumerate() {
+        let gap = if k == last { "" } else { "  " };
+        spans.push(Span::styled(h.keys, t.key()));
+        spans.push(Span::styled(format!(" {}{gap}", h.text), t.dim()));
+    }
+    footer.push(Line::from(spans));
     let footer_h = footer
         .iter()
         .map(|l| {

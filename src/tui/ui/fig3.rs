@@ -6,6 +6,7 @@
 use super::plots::pow10_label;
 use super::{hints_in, sci, truncate};
 use crate::tui::fig3_view::{Curve, Fig3View};
+use crate::tui::keys::{self, Action, Context};
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -212,7 +213,15 @@ fn chart(f: &mut Frame, view: &Fig3View, area: Rect) {
 fn footer_line(view: &Fig3View) -> Line<'static> {
     let t = &view.theme;
     let other = format!("{} curves", view.curve.toggled().label());
-    let mut line = hints_in(t, &[("q/Esc", "quit"), ("t", other.as_str())]);
+    // The toggle's hint names the curves it switches to.
+    let items = keys::hints(Context::Fig3, false).into_iter().map(|h| {
+        let text = match h.action {
+            Action::ToggleCurve => other.clone(),
+            _ => h.text.to_string(),
+        };
+        (h.keys, text)
+    });
+    let mut line = hints_in(t, items);
     let skipped: usize = (0..view.data.forms.len())
         .map(|k| {
             view.data.forms[k]

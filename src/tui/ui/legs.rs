@@ -5,6 +5,7 @@
 use super::{hints, pane_block, truncate};
 use crate::solve::Method;
 use crate::tui::app::{App, LegSlot, Pane};
+use crate::tui::keys::Context;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -137,16 +138,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         detail_a,
     );
     f.render_widget(
-        Paragraph::new(hints(
-            app,
-            &[
-                ("Enter", "edit"),
-                ("a", "add"),
-                ("d", "dup"),
-                ("x", "del"),
-                ("J/K", "move"),
-            ],
-        )),
+        Paragraph::new(hints(app, Context::Pane(Pane::Legs))),
         hint_a,
     );
 }

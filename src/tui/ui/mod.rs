@@ -19,6 +19,7 @@ pub mod prompt;
 pub mod results;
 
 use super::app::{App, Level, MIN_HEIGHT, MIN_WIDTH, Pane, Popup};
+use super::keys::{self, Action, Context};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -208,34 +209,30 @@ fn draw_status(f: &mut Frame, app: &App, area: Rect) {
             };
             Line::from(Span::styled(format!(" {}", n.text), style))
         }
-        None if app.running.is_some() => hints(app, &[("Esc", "cancel"), ("?", "help")]),
-        None => hints(
-            app,
-            &[
-                ("?", "help"),
-                ("Tab", "pane"),
-                ("r", "solve leg"),
-                ("R", "tour"),
-                ("s", "save"),
-                ("o", "open"),
-                ("q", "quit"),
-            ],
-        ),
+        None => hints(app, Context::Main),
     };
     f.render_widget(Paragraph::new(left), l);
     f.render_widget(Paragraph::new(Line::from(right)), r);
 }
 
-/// A line of key hints.
-pub fn hints(app: &App, keys: &[(&str, &str)]) -> Line<'static> {
-    hints_in(&app.theme, keys)
+/// The line of key hints of `context` from the key table, as they are while a job runs or
+/// not.
+pub fn hints(app: &App, context: Context) -> Line<'static> {
+    let items = keys::hints(context, app.running.is_some());
+    hints_in(
+        &app.theme,
+        items.into_iter().map(|h| (h.keys, h.text.to_string())),
+    )
 }
 
-/// A line of key hints in theme `t` (for views without an [`App`]).
-pub fn hints_in(t: &super::theme::Theme, keys: &[(&str, &str)]) -> Line<'static> {
+/// A line of (keys, what they do) hints in theme `t` (for views without an [`App`]).
+pub fn hints_in(
+    t: &super::theme::Theme,
+    items: impl IntoIterator<Item = (String, String)>,
+) -> Line<'static> {
     let mut spans = vec![Span::raw(" ")];
-    for (k, what) in keys {
-        spans.push(Span::styled(k.to_string(), t.key()));
+    for (k, what) in items {
+        spans.push(Span::styled(k, t.key()));
         spans.push(Span::styled(format!(" {what}  "), t.dim()));
     }
     Line::from(spans)
@@ -272,7 +269,13 @@ fn draw_error(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
         .title(Span::styled(format!(" {title} "), t.bad()));
     let mut lines: Vec<Line> = text.lines().map(|l| Line::raw(l.to_string())).collect();
     lines.push(Line::raw(""));
-    lines.push(Line::styled("any key closes this", t.dim()));
+    lines.push(Line::styled(
+        format!(
+            "{} closes this",
+            keys::key_name(Context::ErrorPopup, Action::ClosePopup)
+        ),
+        t.dim(),
+    ));
     f.render_widget(
         Paragraph::new(lines)
             .block(block)

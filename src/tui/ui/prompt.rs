@@ -2,6 +2,7 @@
 
 use super::centered;
 use crate::tui::app::{App, Prompt, PromptKind};
+use crate::tui::keys::{self, Action, Context};
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::style::Modifier;
@@ -29,14 +30,16 @@ pub fn draw(f: &mut Frame, app: &App, p: &Prompt, area: Rect) {
         (PromptKind::Open, true) => "unsaved changes to this scenario will be lost; ",
         _ => "",
     };
+    let verb = if p.kind == PromptKind::Open {
+        "opens"
+    } else {
+        "saves"
+    };
     lines.push(Line::styled(
         format!(
-            "{note}Enter {}, Esc cancels",
-            if p.kind == PromptKind::Open {
-                "opens"
-            } else {
-                "saves"
-            }
+            "{note}{} {verb}, {} cancels",
+            keys::key_name(Context::Prompt, Action::Submit),
+            keys::key_name(Context::Prompt, Action::ClosePopup)
         ),
         t.dim(),
     ));
