@@ -19,7 +19,7 @@ use j2lambert::Body;
 use j2lambert::bench::{mean, median};
 use j2lambert::dynamics::{State, propagate};
 use j2lambert::learn::library::ModelLibrary;
-use j2lambert::solve::{Method, Solution, SolveOptions, hl, solve_with_model};
+use j2lambert::solve::{Method, Solution, SolveOptions, UnknownMethod, hl, solve_with_model};
 use std::time::Instant;
 
 struct Args {
@@ -52,7 +52,11 @@ fn parse_args() -> Result<Args, String> {
                     .collect::<Result<_, _>>()?
             }
             "--methods" => {
-                a.methods = value.split(',').map(str::parse).collect::<Result<_, _>>()?
+                a.methods = value
+                    .split(',')
+                    .map(str::parse)
+                    .collect::<Result<_, _>>()
+                    .map_err(|e: UnknownMethod| e.to_string())?
             }
             "--hl-initial" => a.schedule.initial = num(&value)?,
             "--hl-grow" => a.schedule.grow = num(&value)?,

@@ -571,7 +571,12 @@ fn method_names_round_trip_and_options_default_to_the_paper() {
     }
     assert_eq!("HL".parse::<Method>().unwrap(), Method::Hl);
     let e = "newton".parse::<Method>().unwrap_err();
-    assert!(e.contains("newton") && e.contains("sn"), "{e}");
+    assert_eq!(e.given, "newton");
+    let e = e.to_string();
+    assert!(
+        e.contains("'newton'") && e.contains("known methods: fast"),
+        "{e}"
+    );
     let o = SolveOptions::default();
     assert_eq!(o.tol_km, 1e-3);
     assert_eq!(o.cap(Method::Sn), 2000);

@@ -104,7 +104,7 @@ fn method_list(s: &str) -> Result<parse::Methods, String> {
     }
     let mut list: Vec<Method> = Vec::new();
     for part in s.split(',') {
-        let m: Method = part.parse()?;
+        let m = part.parse::<Method>().map_err(|e| e.to_string())?;
         if list.contains(&m) {
             return Err(format!("method '{m}' is listed twice"));
         }

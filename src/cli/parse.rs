@@ -81,7 +81,9 @@ pub fn methods(s: &str) -> Result<Methods, String> {
     if s.trim().eq_ignore_ascii_case("all") {
         return Ok(Methods(Method::ALL.to_vec()));
     }
-    s.parse::<Method>().map(|m| Methods(vec![m]))
+    s.parse::<Method>()
+        .map(|m| Methods(vec![m]))
+        .map_err(|e| e.to_string())
 }
 
 #[cfg(test)]

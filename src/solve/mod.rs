@@ -108,17 +108,27 @@ impl fmt::Display for Method {
     }
 }
 
+/// A method name that names no method; the message lists the known ones.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "unknown method '{given}'; known methods: {}",
+    Method::ALL.iter().map(|m| m.to_string()).collect::<Vec<_>>().join(", ")
+)]
+pub struct UnknownMethod {
+    /// The name as given.
+    pub given: String,
+}
+
 impl FromStr for Method {
-    type Err = String;
+    type Err = UnknownMethod;
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let key = s.trim().to_ascii_lowercase();
         Method::ALL
             .iter()
             .copied()
             .find(|m| m.to_string() == key)
-            .ok_or_else(|| {
-                let known: Vec<String> = Method::ALL.iter().map(|m| m.to_string()).collect();
-                format!("unknown method '{s}'; known methods: {}", known.join(", "))
+            .ok_or_else(|| UnknownMethod {
+                given: s.to_string(),
             })
     }
 }
