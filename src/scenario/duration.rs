@@ -15,6 +15,25 @@ pub struct Duration {
     pub text: Option<String>,
 }
 
+/// Why a time text does not parse; each variant holds the text as given (the caller names
+/// the field: the loader's [`super::Issue`], the form's [`super::edit::EditError`]).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum DurationError {
+    /// The text does not start with a number.
+    #[error("expected a number of seconds or a number with a unit (s, min, h, d), got '{text}'")]
+    NotANumber {
+        text: String,
+        #[source]
+        source: std::num::ParseFloatError,
+    },
+    /// A unit that is not one of [`UNITS`].
+    #[error("unknown time unit '{unit}' in '{text}'; use s, min, h or d")]
+    UnknownUnit { unit: String, text: String },
+    /// The number times the unit is not finite.
+    #[error("'{text}' is not a finite time")]
+    NotFinite { text: String },
+}
+
 /// Units accepted after a number, with their length in seconds.
 const UNITS: [(&str, f64); 11] = [
     ("s", 1.0),
@@ -40,17 +59,19 @@ impl Duration {
     }
 
     /// Parses "3.5 d", "12h", "3600" (seconds) and the like.
-    pub fn parse(text: &str) -> Result<Self, String> {
+    pub fn parse(text: &str) -> Result<Self, DurationError> {
         let t = text.trim();
         let split = t
             .find(|c: char| c.is_ascii_alphabetic() && c != 'e' && c != 'E')
             .unwrap_or(t.len());
         let (num, unit) = t.split_at(split);
-        let value: f64 = num.trim().parse().map_err(|_| {
-            format!(
-                "expected a number of seconds or a number with a unit (s, min, h, d), got '{text}'"
-            )
-        })?;
+        let value: f64 = num
+            .trim()
+            .parse()
+            .map_err(|source| DurationError::NotANumber {
+                text: text.to_string(),
+                source,
+            })?;
         let unit = unit.trim().to_ascii_lowercase();
         let scale = if unit.is_empty() {
             1.0
@@ -59,13 +80,16 @@ impl Duration {
                 .iter()
                 .find(|(u, _)| *u == unit)
                 .map(|(_, s)| *s)
-                .ok_or_else(|| {
-                    format!("unknown time unit '{unit}' in '{text}'; use s, min, h or d")
+                .ok_or_else(|| DurationError::UnknownUnit {
+                    unit: unit.clone(),
+                    text: text.to_string(),
                 })?
         };
         let seconds = value * scale;
         if !seconds.is_finite() {
-            return Err(format!("'{text}' is not a finite time"));
+            return Err(DurationError::NotFinite {
+                text: text.to_string(),
+            });
         }
         Ok(Duration {
             seconds,
@@ -132,12 +156,27 @@ mod tests {
 
     #[test]
     fn bad_text_names_what_is_wrong() {
+        assert_eq!(
+            Duration::parse("3 weeks").unwrap_err(),
+            DurationError::UnknownUnit {
+                unit: "weeks".into(),
+                text: "3 weeks".into()
+            }
+        );
         assert!(
             Duration::parse("3 weeks")
                 .unwrap_err()
-                .contains("unknown time unit")
+                .to_string()
+                .contains("unknown time unit 'weeks'")
         );
-        assert!(Duration::parse("soon").unwrap_err().contains("'soon'"));
+        let e = Duration::parse("soon").unwrap_err();
+        assert!(matches!(&e, DurationError::NotANumber { text, .. } if text == "soon"));
+        assert!(e.to_string().contains("'soon'"), "{e}");
+        assert!(std::error::Error::source(&e).is_some());
+        assert!(matches!(
+            Duration::parse("1e308 d"),
+            Err(DurationError::NotFinite { .. })
+        ));
         assert!(Duration::parse("2 rev").is_err());
     }
 }

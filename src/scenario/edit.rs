@@ -10,6 +10,26 @@ use serde::de::DeserializeOwned;
 use serde::de::IntoDeserializer;
 use serde::de::value::{Error as ValueError, StrDeserializer};
 
+/// Why a field cannot be shown or set; the leg is unchanged.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum EditError {
+    /// Not one of [`LegSpec::FIELDS`].
+    #[error("unknown leg field '{field}'; fields: {}", LegSpec::FIELDS.join(", "))]
+    UnknownField { field: String },
+    /// A field that must have a value was given none.
+    #[error("{field}: must not be empty")]
+    Empty { field: &'static str },
+    /// The text is not a value of the field. `reason` is the TOML or serde message (for the
+    /// field's own types, the [`super::DurationError`] or [`super::FormatError`] text): serde
+    /// passes errors on as text, so there is no error value to keep as a source.
+    #[error("{field}: {reason}")]
+    BadValue {
+        field: String,
+        text: String,
+        reason: String,
+    },
+}
+
 impl LegSpec {
     /// The editable fields, in form order.
     pub const FIELDS: &'static [&'static str] = &[
@@ -55,7 +75,7 @@ impl LegSpec {
     }
 
     /// The field's value as TOML text (empty for an unset optional field).
-    pub fn field_text(&self, field: &str) -> Result<String, String> {
+    pub fn field_text(&self, field: &str) -> Result<String, EditError> {
         fn text<T: serde::Serialize>(v: &T) -> String {
             toml::Value::try_from(v).map_or_else(|e| format!("<{e}>"), |v| v.to_string())
         }
@@ -80,13 +100,13 @@ impl LegSpec {
     }
 
     /// Sets a field from its text (see the module documentation).
-    pub fn set_field(&mut self, field: &str, text: &str) -> Result<(), String> {
+    pub fn set_field(&mut self, field: &str, text: &str) -> Result<(), EditError> {
         let t = text.trim();
         let blank = t.is_empty();
         match field {
             "name" => {
                 if blank {
-                    return Err("name: must not be empty".into());
+                    return Err(EditError::Empty { field: "name" });
                 }
                 self.name = t.to_string();
             }
@@ -113,14 +133,13 @@ impl LegSpec {
     }
 }
 
-fn unknown(field: &str) -> String {
-    format!(
-        "unknown leg field '{field}'; fields: {}",
-        LegSpec::FIELDS.join(", ")
-    )
+fn unknown(field: &str) -> EditError {
+    EditError::UnknownField {
+        field: field.to_string(),
+    }
 }
 
-fn optional<T: DeserializeOwned>(field: &str, text: &str) -> Result<Option<T>, String> {
+fn optional<T: DeserializeOwned>(field: &str, text: &str) -> Result<Option<T>, EditError> {
     if text.is_empty() {
         Ok(None)
     } else {
@@ -129,7 +148,7 @@ fn optional<T: DeserializeOwned>(field: &str, text: &str) -> Result<Option<T>, S
 }
 
 /// Parses `text` as a TOML value of type `T`, or else as a bare string.
-fn value<T: DeserializeOwned>(field: &str, text: &str) -> Result<T, String> {
+fn value<T: DeserializeOwned>(field: &str, text: &str) -> Result<T, EditError> {
     let as_toml = toml::de::ValueDeserializer::parse(text)
         .map_err(|e| e.message().to_string())
         .and_then(|d| T::deserialize(d).map_err(|e| e.message().to_string()));
@@ -140,12 +159,16 @@ fn value<T: DeserializeOwned>(field: &str, text: &str) -> Result<T, String> {
             T::deserialize(d).map_err(|str_err| {
                 let looks_like_toml =
                     text.starts_with(['{', '[', '"']) || text.parse::<f64>().is_ok();
-                let msg = if looks_like_toml {
+                let reason = if looks_like_toml {
                     toml_err
                 } else {
                     str_err.to_string()
                 };
-                format!("{field}: {}", msg.trim())
+                EditError::BadValue {
+                    field: field.to_string(),
+                    text: text.to_string(),
+                    reason: reason.trim().to_string(),
+                }
             })
         }
     }
@@ -197,14 +220,28 @@ mod tests {
             ("name", "  "),
             ("colour", "red"),
         ] {
-            let e = l.set_field(f, t).unwrap_err();
-            assert!(!e.is_empty(), "{f}");
+            let e = l.set_field(f, t).unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("{f}: ")) || e.contains(&format!("'{f}'")),
+                "{e}"
+            );
             assert_eq!(l, before, "{f} = {t}");
         }
+        let e = l.set_field("method", "magic").unwrap_err();
         assert!(
-            l.set_field("method", "magic")
-                .unwrap_err()
-                .contains("known methods")
+            matches!(&e, EditError::BadValue { field, text, .. } if field == "method" && text == "magic"),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("known methods"), "{e}");
+        assert_eq!(
+            l.set_field("name", " ").unwrap_err(),
+            EditError::Empty { field: "name" }
+        );
+        assert_eq!(
+            l.field_text("colour").unwrap_err(),
+            EditError::UnknownField {
+                field: "colour".into()
+            }
         );
     }
 

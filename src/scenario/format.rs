@@ -184,6 +184,42 @@ pub enum BranchChoice {
     Both,
 }
 
+/// Why a value of a scenario file does not parse, with the value as given. Only the serde
+/// message of these reaches the loader, which adds the file, line, leg and field.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum FormatError {
+    /// An endpoint table that is not exactly one kind of endpoint; `given` lists the kinds it
+    /// holds (empty: none).
+    #[error(
+        "an endpoint is exactly one of: \"previous\", {{ position = [x, y, z] }} (km, with an \
+         optional velocity), {{ moon = \"Name\" }}, or elements {{ a, e (or rp, ra), i, raan, \
+         argp, nu (or m) }}; got {}",
+        if .given.is_empty() { "none of them".to_string() } else { .given.join(" and ") }
+    )]
+    EndpointKind { given: Vec<&'static str> },
+    /// A velocity without a position.
+    #[error("velocity is only allowed together with position")]
+    VelocityWithoutPosition,
+    /// A string endpoint other than "previous".
+    #[error(
+        "expected \"previous\" or a table, got the string '{given}' (a moon is written \
+         {{ moon = \"{given}\" }})"
+    )]
+    EndpointString { given: String },
+    /// A revolution count below 0.
+    #[error("revs must be 0 or more, got {given}")]
+    NegativeRevs { given: i64 },
+    /// A revolution count above `u32::MAX`.
+    #[error("revs must be at most {}, got {given}", u32::MAX)]
+    TooManyRevs { given: u64 },
+    /// A revs string other than "all".
+    #[error("revs must be a count or \"all\", got '{given}'")]
+    RevsWord { given: String },
+    /// A branch other than left, right or both.
+    #[error("branch must be left, right or both, got '{given}'")]
+    UnknownBranch { given: String },
+}
+
 /// A method name in a file (fast, dnn, sn, hl).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct MethodName(pub Method);
@@ -250,14 +286,14 @@ struct EndpointTable {
 }
 
 impl EndpointTable {
-    fn into_endpoint(self) -> Result<Endpoint, String> {
+    fn into_endpoint(self) -> Result<Endpoint, FormatError> {
         let elements = [
             self.a, self.e, self.rp, self.ra, self.i, self.raan, self.argp,
         ]
         .iter()
         .chain([self.nu, self.m].iter())
         .any(Option::is_some);
-        let kinds: Vec<&str> = [
+        let kinds: Vec<&'static str> = [
             (self.position.is_some(), "position"),
             (self.moon.is_some(), "moon"),
             (elements, "orbital elements"),
@@ -267,19 +303,10 @@ impl EndpointTable {
         .map(|k| k.1)
         .collect();
         if kinds.len() != 1 {
-            return Err(format!(
-                "an endpoint is exactly one of: \"previous\", {{ position = [x, y, z] }} (km, with \
-                 an optional velocity), {{ moon = \"Name\" }}, or elements {{ a, e (or rp, ra), i, \
-                 raan, argp, nu (or m) }}; got {}",
-                if kinds.is_empty() {
-                    "none of them".to_string()
-                } else {
-                    kinds.join(" and ")
-                }
-            ));
+            return Err(FormatError::EndpointKind { given: kinds });
         }
         if self.velocity.is_some() && self.position.is_none() {
-            return Err("velocity is only allowed together with position".into());
+            return Err(FormatError::VelocityWithoutPosition);
         }
         if let Some(position) = self.position {
             return Ok(Endpoint::Position {
@@ -346,10 +373,9 @@ impl<'de> Deserialize<'de> for Endpoint {
                 if v.trim().eq_ignore_ascii_case("previous") {
                     Ok(Endpoint::Previous)
                 } else {
-                    Err(E::custom(format!(
-                        "expected \"previous\" or a table, got the string '{v}' (a moon is \
-                         written {{ moon = \"{v}\" }})"
-                    )))
+                    Err(E::custom(FormatError::EndpointString {
+                        given: v.to_string(),
+                    }))
                 }
             }
             fn visit_map<A: MapAccess<'de>>(self, map: A) -> Result<Endpoint, A::Error> {
@@ -380,20 +406,23 @@ impl<'de> Deserialize<'de> for Revs {
                 f.write_str("a revolution count (0, 1, 2, ...) or \"all\"")
             }
             fn visit_i64<E: de::Error>(self, v: i64) -> Result<Revs, E> {
-                u32::try_from(v)
-                    .map(Revs::Count)
-                    .map_err(|_| E::custom(format!("revs must be 0 or more, got {v}")))
+                match u64::try_from(v) {
+                    Ok(n) => self.visit_u64(n),
+                    Err(_) => Err(E::custom(FormatError::NegativeRevs { given: v })),
+                }
             }
             fn visit_u64<E: de::Error>(self, v: u64) -> Result<Revs, E> {
-                self.visit_i64(v.min(i64::MAX as u64) as i64)
+                u32::try_from(v)
+                    .map(Revs::Count)
+                    .map_err(|_| E::custom(FormatError::TooManyRevs { given: v }))
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<Revs, E> {
                 if v.trim().eq_ignore_ascii_case("all") {
                     Ok(Revs::All)
                 } else {
-                    Err(E::custom(format!(
-                        "revs must be a count or \"all\", got '{v}'"
-                    )))
+                    Err(E::custom(FormatError::RevsWord {
+                        given: v.to_string(),
+                    }))
                 }
             }
         }
@@ -412,13 +441,15 @@ impl fmt::Display for BranchChoice {
 }
 
 impl std::str::FromStr for BranchChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = FormatError;
+    fn from_str(s: &str) -> Result<Self, FormatError> {
         match s.trim().to_ascii_lowercase().as_str() {
             "left" => Ok(BranchChoice::Left),
             "right" => Ok(BranchChoice::Right),
             "both" => Ok(BranchChoice::Both),
-            _ => Err(format!("branch must be left, right or both, got '{s}'")),
+            _ => Err(FormatError::UnknownBranch {
+                given: s.to_string(),
+            }),
         }
     }
 }
@@ -446,5 +477,50 @@ impl<'de> Deserialize<'de> for MethodName {
     fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let s = String::deserialize(d)?;
         s.parse().map(MethodName).map_err(de::Error::custom)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const P: &str = "\"previous\"";
+
+    /// The message of a leg with `departure` and `extra` lines that does not parse.
+    fn leg_error(departure: &str, extra: &str) -> String {
+        let text = format!(
+            "name = \"l\"\ndeparture = {departure}\narrival = {{ moon = \"Io\" }}\n{extra}"
+        );
+        toml::from_str::<LegSpec>(&text)
+            .unwrap_err()
+            .message()
+            .to_string()
+    }
+
+    #[test]
+    fn bad_values_name_the_value() {
+        assert_eq!(
+            "middle".parse::<BranchChoice>(),
+            Err(FormatError::UnknownBranch {
+                given: "middle".into()
+            })
+        );
+        assert!(leg_error(P, "revs = -2").contains("revs must be 0 or more, got -2"));
+        assert!(leg_error(P, "revs = 5000000000").contains("revs must be at most 4294967295"));
+        assert!(leg_error(P, "revs = \"many\"").contains("got 'many'"));
+        assert!(leg_error(P, "branch = \"up\"").contains("got 'up'"));
+        assert!(leg_error(P, "method = \"magic\"").contains("unknown method 'magic'"));
+        let both = leg_error("{ moon = \"Io\", a = 1e6 }", "");
+        assert!(both.contains("got moon and orbital elements"), "{both}");
+        assert_eq!(
+            EndpointTable::default().into_endpoint(),
+            Err(FormatError::EndpointKind { given: vec![] })
+        );
+        let v = EndpointTable {
+            velocity: Some([0.0, 1.0, 0.0]),
+            moon: Some("Io".into()),
+            ..Default::default()
+        };
+        assert_eq!(v.into_endpoint(), Err(FormatError::VelocityWithoutPosition));
     }
 }

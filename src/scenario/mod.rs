@@ -24,9 +24,10 @@ pub mod save;
 pub mod shipped;
 pub mod tour;
 
-pub use duration::Duration;
+pub use duration::{Duration, DurationError};
+pub use edit::EditError;
 pub use format::{
-    BodySpec, BranchChoice, Endpoint, LegSpec, MethodName, MoonSpec, Revs, SolverSpec,
+    BodySpec, BranchChoice, Endpoint, FormatError, LegSpec, MethodName, MoonSpec, Revs, SolverSpec,
 };
 pub use load::{Issue, LegRef, LoadError, Loaded, Location};
 pub use plan::PlannedLeg;

@@ -86,7 +86,10 @@ impl EditForm {
             return true;
         };
         let mut probe = self.original.clone();
-        let error = probe.set_field(f.name, &f.input.text).err();
+        let error = probe
+            .set_field(f.name, &f.input.text)
+            .err()
+            .map(|e| e.to_string());
         let ok = error.is_none();
         self.fields[k].error = error;
         ok
@@ -101,7 +104,10 @@ impl EditForm {
                 f.error = None;
                 continue;
             }
-            f.error = spec.set_field(f.name, &f.input.text).err();
+            f.error = spec
+                .set_field(f.name, &f.input.text)
+                .err()
+                .map(|e| e.to_string());
             ok &= f.error.is_none();
         }
         ok.then_some(spec)
