@@ -268,7 +268,8 @@ fn cli_errors_name_the_flag_and_value() {
     let dir = temp_dir("err");
     let err = |args: &[&str]| {
         let out = j2l(args, &dir);
-        assert!(!out.status.success(), "{args:?} succeeded");
+        // Bad arguments: exit status 2, whether clap or the command finds them.
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
         String::from_utf8(out.stderr).unwrap()
     };
     let e = err(&["bench", "--methods", "sn,xx"]);

@@ -166,12 +166,12 @@ fn bad_input_is_a_clear_error_naming_the_field() {
         "--tof",
         "1",
     ]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--r0") && err.contains("three"), "{err}");
 
     let out = j2l(&["bodies", "--json", "--nope"]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
 
     let out = j2l(&[
         "propagate",
@@ -199,19 +199,22 @@ fn bad_input_is_a_clear_error_naming_the_field() {
         "1",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("r0"), "{err}");
+    assert!(out.status.code() == Some(2) && err.contains("r0"), "{err}");
 
     let out = j2l(&[
         "lambert", "--body", "earth", "--r0", "7000,0,0", "--rf", "8000,0,0", "--tof", "3000",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("normal"), "{err}");
+    assert!(
+        out.status.code() == Some(2) && err.contains("normal"),
+        "{err}"
+    );
 
     let out = j2l(&[
         "lambert", "--body", "earth", "--r0", "7000,0,0", "--rf", "0,8000,0", "--tof", "-5",
     ]);
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success() && err.contains("tof"), "{err}");
+    assert!(out.status.code() == Some(2) && err.contains("tof"), "{err}");
 }
 
 const R0: &str = "700000,100000,20000";
@@ -296,14 +299,14 @@ fn solve_reports_invalid_legs_and_non_convergence() {
     let out = j2l(&[
         "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "-5", "--revs", "0",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("field tof") && err.contains("-5"), "{err}");
 
     let out = j2l(&[
         "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "5",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("5-revolution") && err.contains("minimum"),
@@ -323,7 +326,7 @@ fn solve_reports_invalid_legs_and_non_convergence() {
         "--revs",
         "0",
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--normal"), "{err}");
     let j = json(&j2l(&[
@@ -346,8 +349,8 @@ fn solve_reports_invalid_legs_and_non_convergence() {
     ]));
     assert_eq!(j["solutions"][0]["converged"], true);
 
-    // A cap of one iteration: not converged, said so, still exit 0.
-    let j = json(&j2l(&[
+    // A cap of one iteration: not converged, said so, the JSON written, exit 1.
+    let out = j2l(&[
         "solve",
         "--body",
         "jupiter",
@@ -364,7 +367,11 @@ fn solve_reports_invalid_legs_and_non_convergence() {
         "--tol-km",
         "1e-9",
         "--json",
-    ]));
+    ]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("1 of 1 solution(s) did not converge"), "{err}");
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect("stdout is JSON");
     for s in j["solutions"].as_array().unwrap() {
         assert_eq!(s["converged"], false);
         assert!(s["message"].as_str().unwrap().contains("iteration cap (1)"));
@@ -374,8 +381,12 @@ fn solve_reports_invalid_legs_and_non_convergence() {
         "solve", "--body", "jupiter", "--r0", R0, "--rf", RF, "--tof", "500000", "--revs", "0",
         "--method", "newton",
     ]);
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).contains("sn"));
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("unknown method 'newton'; known methods: fast"),
+        "{err}"
+    );
 }
 
 fn temp_file(name: &str, contents: &str) -> std::path::PathBuf {
@@ -442,11 +453,12 @@ fn batch_keeps_order_and_reports_bad_lines() {
             "--threads",
             threads,
         ]);
-        assert_eq!(
-            out.status.code(),
-            Some(0),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        // Bad lines: exit 1, every line still written.
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{err}");
+        assert!(
+            err.contains("10 of 14 line(s) not solved: 10 failed, 0 did not converge"),
+            "{err}"
         );
         let text = String::from_utf8(out.stdout).unwrap();
         let results: Vec<serde_json::Value> = text
@@ -499,6 +511,7 @@ fn batch_keeps_order_and_reports_bad_lines() {
 
 #[test]
 fn batch_fails_only_on_unusable_arguments() {
+    // An unreadable input file is bad input (2), and the OS says why.
     let out = j2l(&[
         "batch",
         "--input",
@@ -506,9 +519,16 @@ fn batch_fails_only_on_unusable_arguments() {
         "--method",
         "sn",
     ]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(err.contains("cannot read input file"), "{err}");
+    assert!(
+        err.contains(
+            "error: cannot read input file '/nonexistent/j2lambert/cases.jsonl': No such file or \
+             directory"
+        ),
+        "{err}"
+    );
+    assert!(out.stdout.is_empty());
 
     let path = temp_file("one.jsonl", "{}\n");
     let out = j2l(&[
@@ -518,9 +538,9 @@ fn batch_fails_only_on_unusable_arguments() {
         "--method",
         "bogus",
     ]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     let out = j2l(&["batch", "--input", path.to_str().unwrap(), "--method", "sn"]);
-    assert!(out.status.success());
+    assert_eq!(out.status.code(), Some(1));
     let line: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(line["id"].is_null());
     assert!(
@@ -530,6 +550,59 @@ fn batch_fails_only_on_unusable_arguments() {
             .contains("line 1: field body: missing")
     );
     std::fs::remove_file(&path).ok();
+}
+
+#[test]
+fn batch_exit_status_is_1_when_a_line_is_not_solved_and_every_line_is_written() {
+    let good = r#"{"id":"g","body":"jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"tof":500000,"revs":0}"#;
+    let bad = r#"{"id":"b","body":"jupiter","r0":[700000,100000,20000],"rf":[-500000,900000,-60000],"revs":0}"#;
+    let run = |name: &str, input: &str, extra: &[&str]| {
+        let path = temp_file(name, input);
+        let mut args = vec!["batch", "--input", path.to_str().unwrap(), "--method", "sn"];
+        args.extend_from_slice(extra);
+        let out = j2l(&args);
+        std::fs::remove_file(&path).ok();
+        let lines: Vec<serde_json::Value> = String::from_utf8(out.stdout.clone())
+            .unwrap()
+            .lines()
+            .map(|l| serde_json::from_str(l).expect("each output line is JSON"))
+            .collect();
+        (out, lines)
+    };
+    let (out, lines) = run("all-good.jsonl", &format!("{good}\n{good}\n"), &[]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(lines.len(), 2);
+
+    // One bad line: exit 1, the good lines around it still solved and written in order.
+    let (out, lines) = run("one-bad.jsonl", &format!("{good}\n{bad}\n{good}\n"), &[]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 of 3 line(s) not solved: 1 failed"), "{err}");
+    assert_eq!(lines.len(), 3);
+    assert_eq!(lines[0]["solutions"][0]["converged"], true);
+    assert!(
+        lines[1]["error"]
+            .as_str()
+            .unwrap()
+            .contains("line 2: field tof: missing")
+    );
+    assert_eq!(lines[2]["solutions"][0]["converged"], true);
+
+    // A line whose solve did not converge counts as not solved too.
+    let (out, lines) = run(
+        "capped.jsonl",
+        &format!("{good}\n"),
+        &["--max-iterations", "1", "--tol-km", "1e-9"],
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 did not converge"), "{err}");
+    assert_eq!(lines[0]["solutions"][0]["converged"], false);
 }
 
 #[test]

@@ -47,7 +47,7 @@ fn check_accepts_every_shipped_scenario_by_name() {
         "stress-180-360",
     ] {
         let out = j2l(home.path(), &["check", name]);
-        assert!(out.status.success(), "{name}: {}", text(&out));
+        assert_eq!(out.status.code(), Some(0), "{name}: {}", text(&out));
         assert!(text(&out).contains("no problems"), "{}", text(&out));
     }
 }
@@ -58,7 +58,8 @@ fn check_reports_every_problem_with_its_place_and_fails() {
     let path = home.path().join("bad.toml");
     std::fs::write(&path, BAD).unwrap();
     let out = j2l(home.path(), &["check", path.to_str().unwrap()]);
-    assert!(!out.status.success());
+    // Leg problems: the report is printed, and the exit status is 1 (not 2: the file was read).
+    assert_eq!(out.status.code(), Some(1));
     let t = text(&out);
     assert!(
         t.contains("bad.toml:14:1: leg 2 'typo': field tfo: unknown field `tfo`"),
@@ -70,6 +71,49 @@ fn check_reports_every_problem_with_its_place_and_fails() {
     );
     assert!(t.contains("leg 1 'good'"), "{t}");
     assert!(t.contains("2 problem(s)"), "{t}");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("error: 2 problem(s) in"));
+}
+
+#[test]
+fn a_scenario_that_cannot_be_read_or_used_exits_2() {
+    let home = tempfile::tempdir().unwrap();
+    let write = |name: &str, bytes: &[u8]| {
+        let p = home.path().join(name);
+        std::fs::write(&p, bytes).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    // Not UTF-8: the read fails, and the reason is printed.
+    let binary = write("binary.toml", &[0xff, 0xfe, 0x00, 0x80]);
+    // A syntax error outside the legs, and a top level that is unusable (an unknown body).
+    let syntax = write("syntax.toml", b"name = \"s\"\nbody = jupiter\n");
+    let pluto = write(
+        "pluto.toml",
+        BAD.replace("body = \"jupiter\"", "body = \"pluto\"")
+            .as_bytes(),
+    );
+    for (path, want) in [
+        (&binary, "valid UTF-8"),
+        (&syntax, "syntax.toml:2:"),
+        (&pluto, "unknown body 'pluto'"),
+        (&"nowhere".to_string(), "no scenario 'nowhere'"),
+    ] {
+        for cmd in ["check", "run"] {
+            let out = j2l(home.path(), &[cmd, path]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} {path}: {err}");
+            assert!(
+                err.starts_with("error: ") && err.contains(want),
+                "{cmd} {path}: {err}"
+            );
+            assert!(out.stdout.is_empty(), "{cmd} {path}");
+        }
+    }
+    let out = j2l(home.path(), &["check", &binary]);
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("cannot read scenario"),
+        "{}",
+        text(&out)
+    );
 }
 
 #[test]
@@ -92,7 +136,13 @@ fn run_solves_the_good_legs_writes_json_and_csv_and_fails_for_the_bad_ones() {
             csv.to_str().unwrap(),
         ],
     );
-    assert!(!out.status.success(), "{}", text(&out));
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    assert!(
+        String::from_utf8_lossy(&out.stderr)
+            .contains("error: 2 leg problem(s); the other legs were solved"),
+        "{}",
+        text(&out)
+    );
     let j: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
     assert_eq!(j["legs"].as_array().unwrap().len(), 1);
@@ -175,7 +225,7 @@ fn paths_and_user_scenarios_follow_j2lambert_home() {
     let out = j2l(home.path(), &["check", "mine"]);
     assert!(out.status.success(), "{}", text(&out));
     let out = j2l(home.path(), &["check", "nowhere"]);
-    assert!(!out.status.success());
+    assert_eq!(out.status.code(), Some(2));
     assert!(
         text(&out).contains("no scenario 'nowhere'"),
         "{}",

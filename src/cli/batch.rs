@@ -10,7 +10,9 @@
 //! solved (not JSON, a missing or malformed field, an unknown body, an invalid leg, a failed
 //! Keplerian start) gives `{"id": .. or null, "error": "line N: ..."}` and the batch goes on.
 //! Numbers are printed by serde_json (shortest round-trip form, full precision). Only unusable
-//! arguments and an unreadable input file end the command with an error.
+//! arguments and an unreadable input file end the command early (exit status 2); otherwise
+//! every line is written, and the exit status is 1 when a line failed or has a solution that
+//! did not converge.
 //!
 //! Cases run on a rayon pool (`--threads`, default: all cores); results stream out in input
 //! order as soon as every earlier line is done. A progress bar is drawn on stderr only when
@@ -18,6 +20,7 @@
 
 use super::output::print_text;
 use super::parse;
+use super::{BadInput, CmdResult, Outcome};
 use crate::Vector3;
 use crate::body::Body;
 use crate::kepler::{Branch, Direction};
@@ -169,6 +172,17 @@ fn parse_case(text: &str) -> Result<Case, (Value, String)> {
     Ok(Case { id, legs })
 }
 
+/// How a line went.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum LineStatus {
+    /// Every solution converged.
+    Solved,
+    /// Solved, but a solution did not converge.
+    NotConverged,
+    /// An error line.
+    Failed,
+}
+
 /// Solves one input line into its output line (without the newline).
 fn process(
     line_no: usize,
@@ -176,17 +190,19 @@ fn process(
     method: Method,
     opts: &SolveOptions,
     lib: &ModelLibrary,
-) -> String {
+) -> (String, LineStatus) {
     let error = |id: Value, e: String| json!({"id": id, "error": format!("line {line_no}: {e}")});
-    let out = match parse_case(text) {
-        Err((id, e)) => error(id, e),
+    let (out, status) = match parse_case(text) {
+        Err((id, e)) => (error(id, e), LineStatus::Failed),
         Ok(case) => {
             let mut sols = Vec::with_capacity(case.legs.len());
             let mut failed = None;
+            let mut converged = true;
             for leg in &case.legs {
                 let model = lib.get(&leg.body.name).map(|e| &e.guess);
                 match solve_with_model(leg, method, opts, model) {
                     Ok(s) => {
+                        converged &= s.converged;
                         // The solve contract without what the line already says (method) or
                         // what would bloat a results file (the residual history).
                         let mut j = super::solve::solution_json(&s);
@@ -203,12 +219,19 @@ fn process(
                 }
             }
             match failed {
-                Some(e) => error(case.id, e),
-                None => json!({"id": case.id, "method": method.to_string(), "solutions": sols}),
+                Some(e) => (error(case.id, e), LineStatus::Failed),
+                None => (
+                    json!({"id": case.id, "method": method.to_string(), "solutions": sols}),
+                    if converged {
+                        LineStatus::Solved
+                    } else {
+                        LineStatus::NotConverged
+                    },
+                ),
             }
         }
     };
-    out.to_string()
+    (out.to_string(), status)
 }
 
 fn read_input(path: &str) -> anyhow::Result<String> {
@@ -222,8 +245,8 @@ fn read_input(path: &str) -> anyhow::Result<String> {
     std::fs::read_to_string(path).with_context(|| format!("cannot read input file '{path}'"))
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
-    let text = read_input(&args.input)?;
+pub fn run(args: &Args) -> CmdResult {
+    let text = read_input(&args.input).bad_input()?;
     let lines: Vec<&str> = text.lines().collect();
     let opts = SolveOptions {
         tol_km: args.tol_km,
@@ -253,8 +276,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ModelLibrary::default()
     };
     let lib = &lib;
-    let (tx, rx) = mpsc::channel::<(usize, String)>();
+    let (tx, rx) = mpsc::channel::<(usize, (String, LineStatus))>();
     let mut write_result = Ok(());
+    let (mut failed, mut not_converged) = (0, 0);
     std::thread::scope(|scope| {
         let lines = &lines;
         let opts = &opts;
@@ -272,8 +296,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         // Print in input order as results arrive.
         let mut pending = BTreeMap::new();
         let mut next = 0;
-        for (i, line) in rx {
+        for (i, (line, status)) in rx {
             progress.inc(1);
+            match status {
+                LineStatus::Solved => {}
+                LineStatus::NotConverged => not_converged += 1,
+                LineStatus::Failed => failed += 1,
+            }
             pending.insert(i, line);
             let mut chunk = String::new();
             while let Some(line) = pending.remove(&next) {
@@ -290,5 +319,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     });
     progress.finish_and_clear();
-    write_result
+    write_result?;
+    Ok(if failed + not_converged == 0 {
+        Outcome::Success
+    } else {
+        Outcome::PartlyFailed(format!(
+            "{} of {} line(s) not solved: {failed} failed, {not_converged} did not converge",
+            failed + not_converged,
+            lines.len()
+        ))
+    })
 }

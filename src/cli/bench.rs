@@ -7,6 +7,7 @@
 use super::models::ModelArgs;
 use super::output::print_text;
 use super::parse;
+use super::{CliError, CmdResult, Outcome};
 use crate::bench::stress::{self, PAPER_STRESS, StressConfig, StressRow};
 use crate::bench::{self, Config, DEFAULT_SEED, PAPER, Row};
 use crate::body::Body;
@@ -217,21 +218,22 @@ fn csv<T: serde::Serialize>(columns: &[&str], rows: &[T]) -> String {
     s
 }
 
-/// Checks before the run that `path` can be written: its folder exists and it is not a folder.
-fn check_writable(flag: &str, path: &Path) -> anyhow::Result<()> {
+/// Checks before the run that `path` can be written: its folder exists and it is not a folder
+/// (else bad input).
+fn check_writable(flag: &str, path: &Path) -> Result<(), CliError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
     if !dir.is_dir() {
-        anyhow::bail!(
+        bail_input!(
             "{flag} {}: cannot write the file: folder {} does not exist",
             path.display(),
             dir.display()
         );
     }
     if path.is_dir() {
-        anyhow::bail!(
+        bail_input!(
             "{flag} {}: cannot write the file: it is a folder",
             path.display()
         );
@@ -338,9 +340,9 @@ pub fn paper_text() -> String {
     )
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     if args.cases_per_rev == Some(0) {
-        anyhow::bail!("--cases-per-rev must be at least 1, got 0");
+        bail_input!("--cases-per-rev must be at least 1, got 0");
     }
     if let Some(p) = &args.json {
         check_writable("--json", p)?;
@@ -414,7 +416,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(p) = &args.csv {
         super::output::write_report("--csv", p, &report_csv(&rows))?;
     }
-    Ok(())
+    Ok(Outcome::Success)
 }
 
 fn machine_line() -> String {
@@ -569,7 +571,7 @@ fn run_stress(
     model: Option<&crate::learn::igg::GuessModel>,
     ranges: SampleRanges,
     model_line: &str,
-) -> anyhow::Result<()> {
+) -> CmdResult {
     let config = StressConfig {
         body: args.body.clone(),
         ranges,
@@ -624,7 +626,7 @@ fn run_stress(
     if let Some(p) = &args.csv {
         super::output::write_report("--csv", p, &stress_csv(&rows))?;
     }
-    Ok(())
+    Ok(Outcome::Success)
 }
 
 /// `bench --monte-carlo`: the totals table, the break-even counts and, with `--json`, the rows.
@@ -635,7 +637,7 @@ fn run_monte_carlo(
     model: Option<&crate::learn::igg::GuessModel>,
     ranges: &SampleRanges,
     has_model: bool,
-) -> anyhow::Result<()> {
+) -> CmdResult {
     use crate::bench::monte_carlo::{MAX_REVS, break_even, fixed_cost_seconds, monte_carlo};
     let methods = &args.methods.0;
     let max = counts.iter().copied().max().unwrap_or(0);
@@ -711,5 +713,5 @@ fn run_monte_carlo(
         });
         super::output::write_report("--json", p, &format!("{j}\n"))?;
     }
-    Ok(())
+    Ok(Outcome::Success)
 }

@@ -1,6 +1,7 @@
 //! `j2lambert bodies`: the built-in body table.
 
 use super::output::{print_json, print_text};
+use super::{CmdResult, Outcome};
 use crate::body::Body;
 
 /// Arguments of `j2lambert bodies`.
@@ -11,10 +12,11 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let bodies = Body::all_builtin();
     if args.json {
-        return print_json(&serde_json::json!({ "bodies": bodies }));
+        print_json(&serde_json::json!({ "bodies": bodies }))?;
+        return Ok(Outcome::Success);
     }
     let mut s = format!(
         "{:<8} {:>16} {:>12} {:>12}\n",
@@ -26,5 +28,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             b.name, b.mu_km3_s2, b.radius_km, b.j2
         );
     }
-    print_text(&s)
+    print_text(&s)?;
+    Ok(Outcome::Success)
 }

@@ -1,9 +1,11 @@
 //! `j2lambert check SCENARIO`: validates a scenario without solving: every leg's endpoints,
 //! epochs, revolution counts and branches, and every problem with its file position, leg and
-//! field. Exits non-zero when there is a problem.
+//! field. The exit status is 1 when a leg has a problem, 2 when the file cannot be read or its
+//! top level (name, body, solver, moons) is unusable.
 
 use super::output::print_text;
 use super::scenario_arg::load_scenario;
+use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scenario::plan::Plan;
 
 /// Arguments of `j2lambert check`.
@@ -13,10 +15,12 @@ pub struct Args {
     pub scenario: String,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
-    let (loaded, _) = load_scenario(&args.scenario)?;
+pub fn run(args: &Args) -> CmdResult {
+    let (loaded, _) = load_scenario(&args.scenario).bad_input()?;
     let sc = &loaded.scenario;
-    let plan = sc.plan().map_err(|i| anyhow::anyhow!("{i}"))?;
+    let plan = sc
+        .plan()
+        .map_err(|i| CliError::input(anyhow::anyhow!("{i}")))?;
     let mut s = describe(sc.name.as_str(), &plan);
     for i in &loaded.issues {
         s += &format!("rejected: {i}\n");
@@ -24,10 +28,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let problems = loaded.issues.len() + plan.issues().count();
     if problems == 0 {
         s += &format!("ok: {} legs, no problems\n", plan.legs.len());
-        print_text(&s)
+        print_text(&s)?;
+        Ok(Outcome::Success)
     } else {
         print_text(&s)?;
-        anyhow::bail!("{problems} problem(s) in {}", args.scenario)
+        Ok(Outcome::PartlyFailed(format!(
+            "{problems} problem(s) in {}",
+            args.scenario
+        )))
     }
 }
 

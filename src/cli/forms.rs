@@ -15,6 +15,7 @@ mod svg;
 use super::parse;
 use super::progress::bar;
 use super::samples::RangeArgs;
+use super::{CmdResult, Outcome};
 use crate::body::Body;
 use crate::dynamics::PropagationOptions;
 use crate::learn::forms::{
@@ -85,12 +86,12 @@ struct FormRun {
     errors: VelocityErrors,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     if args.count == 0 {
-        anyhow::bail!("--count must be at least 1");
+        bail_input!("--count must be at least 1");
     }
     if args.train_epochs == Some(0) {
-        anyhow::bail!("--train-epochs must be at least 1");
+        bail_input!("--train-epochs must be at least 1");
     }
     let ranges = args
         .ranges
@@ -112,11 +113,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     let set = pool.install(|| build_form_set(&args.body, &kept));
     if set.variables.len() < 2 {
-        anyhow::bail!(
+        return Err(anyhow::anyhow!(
             "only {} usable samples out of {}; need at least 2",
             set.variables.len(),
             args.count
-        );
+        )
+        .into());
     }
     eprintln!(
         "{} {} samples in {gen_s:.1} s; {} used",
@@ -161,7 +163,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         };
         let pb = bar(PaperForm::ALL.len() as u64, "forms");
         for form in PaperForm::ALL {
-            let t = crate::learn::forms::train_form(form, &set.variables, &config, &opts)?;
+            let t = crate::learn::forms::train_form(form, &set.variables, &config, &opts)
+                .map_err(super::train::learn_class)?;
             let result = t.result;
             eprintln!(
                 "{form}: final validation MSE {:.3e}, best {:.3e} at epoch {}, median velocity \
@@ -243,7 +246,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         super::output::write_report("--json", p, &format!("{j}\n"))?;
         writeln!(text, "wrote every number to {}", p.display())?;
     }
-    super::output::print_text(&text)
+    super::output::print_text(&text)?;
+    Ok(Outcome::Success)
 }
 
 /// Solid for Cartesian forms, dashed for spherical, dotted for mean elements.

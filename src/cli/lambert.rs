@@ -1,7 +1,8 @@
 //! `j2lambert lambert`: every Keplerian (two-body) Lambert solution up to N revolutions.
 
 use super::output::{fmt_vec, json_vec, print_json, print_text};
-use crate::kepler::solve_lambert;
+use super::{CliError, CmdResult, Outcome};
+use crate::kepler::{LambertError, solve_lambert};
 
 /// Arguments of `j2lambert lambert`.
 #[derive(clap::Args, Debug)]
@@ -16,7 +17,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let t = &args.transfer;
     let direction = t.direction();
     let set = solve_lambert(
@@ -27,7 +28,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.max_revs,
         direction,
         t.normal.as_ref(),
-    )?;
+    )
+    .map_err(|e| match e {
+        // The solver's failure; every other error is about the arguments.
+        LambertError::NoConvergence { .. } => CliError::Failed(e.into()),
+        _ => CliError::input(e),
+    })?;
     if args.json {
         let sols: Vec<_> = set
             .solutions
@@ -46,7 +52,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .iter()
             .map(|i| serde_json::json!({"revs": i.revs, "min_tof_s": i.min_tof_s}))
             .collect();
-        return print_json(&serde_json::json!({"solutions": sols, "infeasible": inf}));
+        print_json(&serde_json::json!({"solutions": sols, "infeasible": inf}))?;
+        return Ok(Outcome::Success);
     }
     let mut s = format!(
         "{:>4} {:<6} {:<42} {:<42}\n",
@@ -67,5 +74,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             i.revs, t.tof, i.min_tof_s
         );
     }
-    print_text(&s)
+    print_text(&s)?;
+    Ok(Outcome::Success)
 }

@@ -1,6 +1,14 @@
 //! Command-line front end: one file per subcommand, each printing a readable table by default
 //! and a JSON contract with `--json`.
 
+/// Returns a [`CliError::Input`] with a formatted message, like `anyhow::bail!` (defined
+/// before the subcommand modules, which use it).
+macro_rules! bail_input {
+    ($($arg:tt)*) => {
+        return Err($crate::cli::CliError::Input(::anyhow::anyhow!($($arg)*)))
+    };
+}
+
 pub mod batch;
 pub mod bench;
 pub mod bodies;
@@ -67,8 +75,109 @@ pub enum Command {
     Tui(tui::Args),
 }
 
+/// How a command that ran to its end went; see [`CliError`] for one that stopped early.
+#[derive(Clone, Debug, PartialEq, Eq)]
+#[must_use]
+pub enum Outcome {
+    /// Everything asked for was done: exit status 0.
+    Success,
+    /// The work was done and its results written, but part of it failed (a leg that did not
+    /// converge or has a problem, a batch line that failed); the text sums it up, e.g.
+    /// "2 problem(s) in tour.toml": exit status 1.
+    PartlyFailed(String),
+}
+
+/// Why a command stopped early, and so its exit status.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad arguments (beyond what clap checks), or input that cannot be read or parsed:
+    /// nothing was done. Exit status 2, as for clap's usage errors.
+    Input(anyhow::Error),
+    /// The work failed on the way (a propagation, a training run, writing the results):
+    /// exit status 1.
+    Failed(anyhow::Error),
+}
+
+/// What a command returns.
+pub type CmdResult = Result<Outcome, CliError>;
+
+/// Exit status of a command that did what it was asked.
+pub const EXIT_SUCCESS: u8 = 0;
+/// Exit status of work done in part, or of a failure while working.
+pub const EXIT_FAILURE: u8 = 1;
+/// Exit status of bad arguments or unreadable input (clap's usage errors give it too).
+pub const EXIT_USAGE: u8 = 2;
+
+impl CliError {
+    /// A [`CliError::Input`].
+    pub fn input(e: impl Into<anyhow::Error>) -> CliError {
+        CliError::Input(e.into())
+    }
+
+    /// The process exit status this error gives.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => EXIT_USAGE,
+            CliError::Failed(_) => EXIT_FAILURE,
+        }
+    }
+
+    /// The error with its causes.
+    pub fn error(&self) -> &anyhow::Error {
+        match self {
+            CliError::Input(e) | CliError::Failed(e) => e,
+        }
+    }
+}
+
+/// Any other error is a failure while working ([`CliError::Failed`]); input errors are
+/// marked as such with [`CliError::input`], [`BadInput::bad_input`] or `bail_input!`.
+impl<E: Into<anyhow::Error>> From<E> for CliError {
+    fn from(e: E) -> Self {
+        CliError::Failed(e.into())
+    }
+}
+
+/// Marks the error of a result as bad input ([`CliError::Input`], exit status 2).
+pub trait BadInput<T> {
+    fn bad_input(self) -> Result<T, CliError>;
+}
+
+impl<T, E: Into<anyhow::Error>> BadInput<T> for Result<T, E> {
+    fn bad_input(self) -> Result<T, CliError> {
+        self.map_err(CliError::input)
+    }
+}
+
+impl Outcome {
+    /// The process exit status.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            Outcome::Success => EXIT_SUCCESS,
+            Outcome::PartlyFailed(_) => EXIT_FAILURE,
+        }
+    }
+}
+
+/// An error and its causes on one line, `error: cause: cause` (anyhow's `{:#}` form), where a
+/// cause whose text the line already holds is left out: some errors repeat their source's
+/// message in their own.
+pub fn error_chain(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if line.is_empty() {
+            line = text;
+        } else if !line.contains(&text) {
+            line += ": ";
+            line += &text;
+        }
+    }
+    line
+}
+
 /// Runs a parsed command line.
-pub fn run(cli: Cli) -> anyhow::Result<()> {
+pub fn run(cli: Cli) -> CmdResult {
     match cli.command {
         Some(Command::Propagate(a)) => propagate::run(&a),
         Some(Command::Lambert(a)) => lambert::run(&a),
@@ -93,17 +202,49 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
             use clap::CommandFactory;
             Cli::command().print_help()?;
             println!();
-            Ok(())
+            Ok(Outcome::Success)
         }
     }
 }
 
-/// A rayon pool of `threads` workers (all cores when `None`).
-pub fn thread_pool(threads: Option<usize>) -> anyhow::Result<rayon::ThreadPool> {
+/// A rayon pool of `threads` workers (all cores when `None`); 0 is bad input.
+pub fn thread_pool(threads: Option<usize>) -> Result<rayon::ThreadPool, CliError> {
     if threads == Some(0) {
-        anyhow::bail!("--threads must be at least 1, got 0");
+        bail_input!("--threads must be at least 1, got 0");
     }
     Ok(rayon::ThreadPoolBuilder::new()
         .num_threads(threads.unwrap_or(0))
         .build()?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, thiserror::Error)]
+    #[error("outer: {0}")]
+    struct Repeats(#[source] std::io::Error);
+
+    #[test]
+    fn the_chain_is_one_line_without_repeats() {
+        let io = || std::io::Error::new(std::io::ErrorKind::NotFound, "no such file");
+        let e = anyhow::Error::new(io()).context("cannot read input file 'x'");
+        assert_eq!(error_chain(&e), "cannot read input file 'x': no such file");
+        let e = anyhow::Error::new(Repeats(io())).context("top");
+        assert_eq!(error_chain(&e), "top: outer: no such file");
+    }
+
+    #[test]
+    fn errors_carry_their_exit_class() {
+        let bad: Result<(), std::io::Error> = Err(std::io::Error::other("x"));
+        assert_eq!(bad.bad_input().unwrap_err().exit_code(), EXIT_USAGE);
+        let failed: CliError = anyhow::anyhow!("x").into();
+        assert_eq!(failed.exit_code(), EXIT_FAILURE);
+        assert_eq!(thread_pool(Some(0)).unwrap_err().exit_code(), EXIT_USAGE);
+        assert_eq!(
+            Outcome::PartlyFailed("1 leg".into()).exit_code(),
+            EXIT_FAILURE
+        );
+        assert_eq!(Outcome::Success.exit_code(), EXIT_SUCCESS);
+    }
 }

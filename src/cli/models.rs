@@ -1,6 +1,8 @@
-//! `j2lambert models`: the model library, each model's metadata and where it was loaded from.
+//! `j2lambert models`: the model library, each model's metadata and where it was loaded from;
+//! the exit status is 1 when a model file could not be loaded (the others are listed).
 
 use super::output::{print_json, print_text};
+use super::{CmdResult, Outcome};
 use crate::learn::library::ModelLibrary;
 use std::path::PathBuf;
 
@@ -33,7 +35,7 @@ pub struct Args {
     pub models: ModelArgs,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let lib = args.models.library();
     if args.json {
         let entries: Vec<_> = lib
@@ -52,7 +54,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 })
             })
             .collect();
-        return print_json(&serde_json::json!({"models": entries, "problems": lib.problems}));
+        print_json(&serde_json::json!({"models": entries, "problems": lib.problems}))?;
+        return Ok(outcome(&lib));
     }
     let mut s = format!(
         "{:<9} {:<8} {:<24} {:>8} {:>7} {:>12}  {}\n",
@@ -77,5 +80,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     for p in &lib.problems {
         s += &format!("problem: {p}\n");
     }
-    print_text(&s)
+    print_text(&s)?;
+    Ok(outcome(&lib))
+}
+
+/// A model file that failed to load is a part that failed (the others are listed).
+fn outcome(lib: &ModelLibrary) -> Outcome {
+    match lib.problems.len() {
+        0 => Outcome::Success,
+        n => Outcome::PartlyFailed(format!("{n} model file(s) could not be loaded")),
+    }
 }

@@ -1,6 +1,7 @@
 //! `j2lambert paths`: the user directories and the model search order.
 
 use super::output::{print_json, print_text};
+use super::{CmdResult, Outcome};
 
 /// Arguments of `j2lambert paths`.
 #[derive(clap::Args, Debug)]
@@ -10,7 +11,7 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let show = |p: Option<std::path::PathBuf>| {
         p.map_or_else(
             || "(no home directory)".to_string(),
@@ -24,12 +25,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .map(|s| s.0)
         .collect();
     if args.json {
-        return print_json(&serde_json::json!({
+        print_json(&serde_json::json!({
             "user_scenarios": scenarios,
             "user_models": models,
             "model_search_order": ["--models DIR", models, "built-in"],
             "shipped_scenarios": shipped,
-        }));
+        }))?;
+        return Ok(Outcome::Success);
     }
     print_text(&format!(
         "user scenarios: {scenarios}\nuser models:    {models}\n\
@@ -37,5 +39,6 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
          shipped scenarios (by name): {}\n\
          (J2LAMBERT_HOME replaces the user data directory)\n",
         shipped.join(", ")
-    ))
+    ))?;
+    Ok(Outcome::Success)
 }

@@ -2,9 +2,10 @@
 
 use super::output::{fmt_vec, json_vec, print_json, print_text};
 use super::parse;
+use super::{CliError, CmdResult, Outcome};
 use crate::Vector3;
 use crate::body::Body;
-use crate::dynamics::{PropagationOptions, State, propagate, propagate_with_stm};
+use crate::dynamics::{PropagationError, PropagationOptions, State, propagate, propagate_with_stm};
 
 /// Arguments of `j2lambert propagate`.
 #[derive(clap::Args, Debug)]
@@ -32,17 +33,18 @@ pub struct Args {
     pub json: bool,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let opts = PropagationOptions {
         rel_tol: args.rel_tol,
         ..PropagationOptions::default()
     };
     let s0 = State::new(args.r0, args.v0);
     let p = if args.stm {
-        propagate_with_stm(&args.body, &s0, args.tof, &opts)?
+        propagate_with_stm(&args.body, &s0, args.tof, &opts)
     } else {
-        propagate(&args.body, &s0, args.tof, &opts)?
-    };
+        propagate(&args.body, &s0, args.tof, &opts)
+    }
+    .map_err(class)?;
     if args.json {
         let mut j = serde_json::json!({
             "r": json_vec(&p.state.r),
@@ -58,7 +60,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .collect();
             j["stm"] = serde_json::json!(rows);
         }
-        return print_json(&j);
+        print_json(&j)?;
+        return Ok(Outcome::Success);
     }
     let mut s = format!(
         "body {}  tof {} s  rel_tol {:e}\n",
@@ -88,5 +91,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             s += &format!("  {}\n", row.join(" "));
         }
     }
-    print_text(&s)
+    print_text(&s)?;
+    Ok(Outcome::Success)
+}
+
+/// A state, body or option that is not usable is bad input; an integrator failure is not.
+fn class(e: PropagationError) -> CliError {
+    match e {
+        PropagationError::Integration(_) => CliError::Failed(e.into()),
+        _ => CliError::input(e),
+    }
 }

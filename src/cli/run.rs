@@ -2,11 +2,14 @@
 //! all four) and prints, per leg, method and (revs, branch): convergence, Δv, terminal miss,
 //! iterations and time, then the tour totals per method with speed-ups over sn and hl.
 //! `--json FILE` / `--csv FILE` write every number (atomically). Legs with problems are
-//! reported and the others solved; the exit status is non-zero when a leg had a problem.
+//! reported and the others solved; the exit status is 1 when a leg had a problem or has no
+//! converged solution (for a method), 2 when the file cannot be read or its top level is
+//! unusable.
 
 use super::output::{json_vec, print_text};
 use super::parse;
 use super::scenario_arg::load_scenario;
+use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
 use crate::solve::{Method, Status};
@@ -31,10 +34,12 @@ pub struct Args {
     pub models: super::models::ModelArgs,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
-    let (loaded, _) = load_scenario(&args.scenario)?;
+pub fn run(args: &Args) -> CmdResult {
+    let (loaded, _) = load_scenario(&args.scenario).bad_input()?;
     let sc = &loaded.scenario;
-    let plan = sc.plan().map_err(|i| anyhow::anyhow!("{i}"))?;
+    let plan = sc
+        .plan()
+        .map_err(|i| CliError::input(anyhow::anyhow!("{i}")))?;
     let library = args.models.library();
     let methods: Option<Vec<Method>> = args.method.as_ref().map(|m| m.0.clone());
     let results = solve_tour(
@@ -68,13 +73,20 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(p) = &args.csv {
         super::output::write_report("--csv", p, &report_csv(&results))?;
     }
-    if !issues.is_empty() {
-        anyhow::bail!(
-            "{} leg problem(s); the other legs were solved",
-            issues.len()
-        );
-    }
-    Ok(())
+    let unsolved = results.iter().filter(|r| r.best().is_none()).count();
+    Ok(match (issues.len(), unsolved) {
+        (0, 0) => Outcome::Success,
+        (problems, 0) => Outcome::PartlyFailed(format!(
+            "{problems} leg problem(s); the other legs were solved"
+        )),
+        (0, unsolved) => Outcome::PartlyFailed(format!(
+            "{unsolved} leg solve(s) without a converged solution; the other legs were solved"
+        )),
+        (problems, unsolved) => Outcome::PartlyFailed(format!(
+            "{problems} leg problem(s) and {unsolved} leg solve(s) without a converged \
+             solution; the other legs were solved"
+        )),
+    })
 }
 
 fn opt(x: Option<f64>, prec: usize) -> String {

@@ -2,6 +2,7 @@
 
 use super::parse;
 use super::progress::bar;
+use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::body::Body;
 use crate::dynamics::PropagationOptions;
 use crate::learn::ranges::SampleRanges;
@@ -30,13 +31,13 @@ pub struct RangeArgs {
 }
 
 impl RangeArgs {
-    /// The body's default box with the flags applied, validated.
-    pub fn ranges(&self, body: &Body) -> anyhow::Result<SampleRanges> {
+    /// The body's default box with the flags applied, validated (a bad box is bad input).
+    pub fn ranges(&self, body: &Body) -> Result<SampleRanges, CliError> {
         self.ranges_from(SampleRanges::default_for(&body.name))
     }
 
-    /// The box `base` with the flags applied, validated.
-    pub fn ranges_from(&self, base: SampleRanges) -> anyhow::Result<SampleRanges> {
+    /// The box `base` with the flags applied, validated (a bad box is bad input).
+    pub fn ranges_from(&self, base: SampleRanges) -> Result<SampleRanges, CliError> {
         let mut r = base;
         if let Some(v) = self.rp_min {
             r.rp_min_r = v;
@@ -54,7 +55,7 @@ impl RangeArgs {
         if let Some(v) = self.tof_max_periods {
             r.tof_max_periods = v;
         }
-        r.validate()?;
+        r.validate().bad_input()?;
         Ok(r)
     }
 }
@@ -81,7 +82,7 @@ pub struct Args {
     pub ranges: RangeArgs,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let ranges = args.ranges.ranges(&args.body)?;
     let pool = super::thread_pool(args.threads)?;
     let t0 = std::time::Instant::now();
@@ -94,10 +95,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         n as f64 / secs,
         pool.current_num_threads()
     );
-    Ok(())
+    Ok(Outcome::Success)
 }
 
-/// Generates `count` samples in parallel and streams them, in order, to `out`.
+/// Generates `count` samples in parallel and streams them, in order, to `out`. An `out` that
+/// cannot be created is bad input; a failure after that is not.
 pub fn write_samples(
     body: &Body,
     ranges: &SampleRanges,
@@ -105,7 +107,7 @@ pub fn write_samples(
     seed: u64,
     out: &std::path::Path,
     pool: &rayon::ThreadPool,
-) -> anyhow::Result<usize> {
+) -> Result<usize, CliError> {
     let opts = PropagationOptions::default();
     let header = SampleHeader {
         body: body.clone(),
@@ -116,7 +118,7 @@ pub fn write_samples(
         columns: COLUMNS.iter().map(|s| s.to_string()).collect(),
         code_version: env!("CARGO_PKG_VERSION").to_string(),
     };
-    let mut writer = SampleWriter::create(out, &header)?;
+    let mut writer = SampleWriter::create(out, &header).bad_input()?;
     let pb = bar(count as u64, "samples");
     const CHUNK: usize = 2048;
     let mut done = 0;

@@ -1,10 +1,12 @@
 //! `j2lambert solve`: one J2-perturbed Lambert leg, by one or every method, on one or both
-//! branches.
+//! branches. An invalid leg is bad input (exit status 2); a solution that did not converge is
+//! printed and makes the exit status 1.
 
 use super::output::{fmt_vec, json_vec, print_json, print_text};
 use super::parse;
+use super::{CliError, CmdResult, Outcome};
 use crate::kepler::Branch;
-use crate::solve::{Leg, Solution, SolveOptions, branches_for, solve_with_model};
+use crate::solve::{Leg, Solution, SolveError, SolveOptions, branches_for, solve_with_model};
 
 /// Arguments of `j2lambert solve`.
 #[derive(clap::Args, Debug)]
@@ -67,7 +69,7 @@ pub fn solution_json(s: &Solution) -> serde_json::Value {
     })
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let t = &args.transfer;
     let direction = t.direction();
     let branches: Vec<Branch> = match args.branch {
@@ -100,12 +102,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             min_radius_km: args.min_radius_km,
         };
         for &method in &args.method.0 {
-            solutions.push(solve_with_model(&leg, method, &opts, model)?);
+            solutions.push(solve_with_model(&leg, method, &opts, model).map_err(class)?);
         }
     }
     if args.json {
         let sols: Vec<_> = solutions.iter().map(solution_json).collect();
-        return print_json(&serde_json::json!({ "solutions": sols }));
+        print_json(&serde_json::json!({ "solutions": sols }))?;
+        return Ok(outcome(&solutions));
     }
     let mut s = format!(
         "body {}  N {}  tof {} s  {}  tolerance {} km\n",
@@ -140,5 +143,27 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             s += &format!("{} {}: {m}\n", sol.method, sol.branch);
         }
     }
-    print_text(&s)
+    print_text(&s)?;
+    Ok(outcome(&solutions))
+}
+
+/// An invalid leg is bad input; a Keplerian start that failed (or any other reason a solve
+/// could not start) is a failed solve.
+pub fn class(e: SolveError) -> CliError {
+    match e {
+        SolveError::Leg(_) => CliError::input(e),
+        _ => CliError::Failed(e.into()),
+    }
+}
+
+fn outcome(solutions: &[Solution]) -> Outcome {
+    let failed = solutions.iter().filter(|s| !s.converged).count();
+    if failed == 0 {
+        Outcome::Success
+    } else {
+        Outcome::PartlyFailed(format!(
+            "{failed} of {} solution(s) did not converge",
+            solutions.len()
+        ))
+    }
 }

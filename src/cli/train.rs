@@ -7,7 +7,9 @@ mod sweep;
 
 use super::parse;
 use super::samples::{RangeArgs, write_samples};
+use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::body::Body;
+use crate::learn::LearnError;
 use crate::learn::dataset::{DEFAULT_MAX_DV_KM_S, Recipe, train_guess_model};
 use crate::learn::features::SampleForm;
 use crate::learn::network::{Activation, MlpConfig, TrainOptions};
@@ -96,24 +98,36 @@ pub const EPOCHS: usize = 200;
 /// Epochs of each run of a --sweep when --epochs is not given.
 pub const SWEEP_EPOCHS: usize = 100;
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+/// A training option or network shape that is not usable is bad input; anything else that
+/// goes wrong in training (divergence, candle, a model file) is a failure.
+pub fn learn_class(e: LearnError) -> CliError {
+    match e {
+        LearnError::InvalidConfig(_)
+        | LearnError::InvalidOption(_)
+        | LearnError::UnknownActivation(_) => CliError::input(e),
+        _ => CliError::Failed(e.into()),
+    }
+}
+
+pub fn run(args: &Args) -> CmdResult {
     let spec = if args.sweep.is_empty() {
         None
     } else {
-        Some(sweep::SweepSpec::parse(
-            &args.sweep,
-            args.layers,
-            args.width,
-            args.activation,
-        )?)
+        if args.sweep_jobs == 0 {
+            bail_input!("--sweep-jobs must be at least 1");
+        }
+        Some(
+            sweep::SweepSpec::parse(&args.sweep, args.layers, args.width, args.activation)
+                .bad_input()?,
+        )
     };
     let pool = super::thread_pool(args.threads)?;
     let t0 = std::time::Instant::now();
     let (samples, ranges, sample_seed, sample_seconds) = match &args.samples {
         Some(path) => {
-            let (header, samples) = read_samples(path)?;
+            let (header, samples) = read_samples(path).bad_input()?;
             if header.body != args.body {
-                anyhow::bail!(
+                bail_input!(
                     "{}: samples are for body '{}', not '{}'",
                     path.display(),
                     header.body.name,
@@ -184,7 +198,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(spec) = &spec {
         return run_sweep(args, &recipe, &samples, spec);
     }
-    let (guess, result) = train_guess_model(&recipe, &samples)?;
+    let (guess, result) = train_guess_model(&recipe, &samples).map_err(learn_class)?;
     let (st, js) = guess.model.save(&args.out, &args.body.name)?;
     for r in result
         .history
@@ -204,7 +218,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         st.display(),
         js.display()
     );
-    Ok(())
+    Ok(Outcome::Success)
 }
 
 fn run_sweep(
@@ -212,15 +226,12 @@ fn run_sweep(
     recipe: &Recipe,
     samples: &[crate::learn::samples::Sample],
     spec: &sweep::SweepSpec,
-) -> anyhow::Result<()> {
+) -> CmdResult {
     let n = spec.combinations().len();
     eprintln!(
         "sweep: {n} runs of {} epochs on the {} form",
         recipe.options.epochs, recipe.form
     );
-    if args.sweep_jobs == 0 {
-        anyhow::bail!("--sweep-jobs must be at least 1");
-    }
     let done = std::sync::atomic::AtomicUsize::new(0);
     let (rows, used) = sweep::run_sweep(recipe, samples, spec, args.sweep_jobs, |r| {
         let k = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
@@ -228,7 +239,8 @@ fn run_sweep(
             "[{k}/{n}] {} x {} {}: final validation MSE {:.4e}, {:.1} s",
             r.hidden_layers, r.width, r.activation, r.final_validation_mse, r.seconds
         );
-    })?;
+    })
+    .map_err(learn_class)?;
     let mut text = format!(
         "Network sweep (Yang et al. 2022, Table 4): {} form, {used} of {} samples used, {} \
          epochs each, batch {}, Adam lr {}, {} % validation (the same split for every run), \
@@ -263,5 +275,6 @@ fn run_sweep(
         super::output::write_report("--sweep-json", p, &format!("{j}\n"))?;
         text.push_str(&format!("wrote {}\n", p.display()));
     }
-    super::output::print_text(&text)
+    super::output::print_text(&text)?;
+    Ok(Outcome::Success)
 }

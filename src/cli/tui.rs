@@ -2,6 +2,7 @@
 //! --forms FILE`: the Fig. 3 training curves of a `j2lambert forms` report.
 
 use super::scenario_arg::{ScenarioOrigin, load_scenario};
+use super::{BadInput, CmdResult, Outcome};
 use crate::scenario::{Scenario, shipped};
 use crate::tui::app::Source;
 use std::sync::Arc;
@@ -49,7 +50,7 @@ fn parse_size(s: &str) -> Result<(u16, u16), String> {
     Ok((num(w)?, num(h)?))
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     if let Some(path) = &args.forms {
         return run_fig3(path, args.capture);
     }
@@ -60,15 +61,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         ScenarioOrigin::Shipped(s) => Source::Shipped(s),
     };
     if let Some((w, h)) = args.capture {
-        let (loaded, origin) = load_scenario(name)?;
+        let (loaded, origin) = load_scenario(name).bad_input()?;
         print!(
             "{}",
             crate::tui::capture_after_solving(library, loaded, source(origin), w, h)
         );
-        return Ok(());
+        return Ok(Outcome::Success);
     }
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        anyhow::bail!("the TUI needs a terminal (stdout is not one); see j2lambert --help");
+        bail_input!("the TUI needs a terminal (stdout is not one); see j2lambert --help");
     }
     // A scenario that fails to load opens the default one, with the error in a popup.
     let (loaded, origin, error) = match load_scenario(name) {
@@ -80,24 +81,26 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             (
                 l,
                 ScenarioOrigin::Shipped(stem.into()),
-                Some((title, e.to_string())),
+                Some((title, super::error_chain(&e))),
             )
         }
     };
-    crate::tui::run(library, loaded, source(origin), error)
+    crate::tui::run(library, loaded, source(origin), error)?;
+    Ok(Outcome::Success)
 }
 
 /// `j2lambert tui --forms FILE [--capture WxH]`: the file is read first, so a bad one is an
 /// error naming it whether or not there is a terminal.
-fn run_fig3(path: &std::path::Path, capture: Option<(u16, u16)>) -> anyhow::Result<()> {
-    let data = crate::tui::fig3::load(path)?;
+fn run_fig3(path: &std::path::Path, capture: Option<(u16, u16)>) -> CmdResult {
+    let data = crate::tui::fig3::load(path).bad_input()?;
     if let Some((w, h)) = capture {
         let view = crate::tui::fig3_view::Fig3View::new(data, crate::tui::theme::Theme::from_env());
         print!("{}", crate::tui::fig3_run::capture(&view, w, h));
-        return Ok(());
+        return Ok(Outcome::Success);
     }
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
-        anyhow::bail!("the TUI needs a terminal (stdout is not one); --capture WxH prints a frame");
+        bail_input!("the TUI needs a terminal (stdout is not one); --capture WxH prints a frame");
     }
-    crate::tui::fig3_run::run(data)
+    crate::tui::fig3_run::run(data)?;
+    Ok(Outcome::Success)
 }

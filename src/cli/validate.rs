@@ -4,6 +4,7 @@
 use super::models::ModelArgs;
 use super::output::{print_json, print_text};
 use super::parse;
+use super::{CliError, CmdResult, Outcome};
 use crate::body::Body;
 use crate::dynamics::PropagationOptions;
 use crate::learn::samples::generate_range;
@@ -34,10 +35,10 @@ pub struct Args {
     pub models: ModelArgs,
 }
 
-pub fn run(args: &Args) -> anyhow::Result<()> {
+pub fn run(args: &Args) -> CmdResult {
     let lib = args.models.library();
     let entry = lib.get(&args.body.name).ok_or_else(|| {
-        anyhow::anyhow!(
+        CliError::Input(anyhow::anyhow!(
             "no model for body '{}' (library has: {})",
             args.body.name,
             lib.entries
@@ -45,11 +46,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 .map(|e| e.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", ")
-        )
+        ))
     })?;
     let model = &entry.guess;
     if !model.matches_body(&args.body) {
-        anyhow::bail!(
+        bail_input!(
             "model {} was trained for different constants than body {}",
             entry.source,
             args.body.name
@@ -61,10 +62,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .install(|| generate_range(&args.body, &model.ranges, args.seed, 0, args.count, &opts))?;
     let (rows, failed) = pool.install(|| validate_model(model, &samples, &opts));
     if args.json {
-        return print_json(&serde_json::json!({
+        print_json(&serde_json::json!({
             "body": args.body.name, "model": entry.source.to_string(), "count": args.count,
             "seed": args.seed, "no_guess": failed, "rows": rows,
-        }));
+        }))?;
+        return Ok(Outcome::Success);
     }
     let mut s = format!(
         "{} model ({}), {} fresh samples, seed {}{}\n",
@@ -79,7 +81,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         }
     );
     s += &table(&rows, args.markdown);
-    print_text(&s)
+    print_text(&s)?;
+    Ok(Outcome::Success)
 }
 
 /// The validation table: per revolution count, velocity error and terminal miss of the
