@@ -6,7 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use j2lambert::Vector3;
 use j2lambert::kepler::{
-    Branch, Direction, Elements, propagate_kepler, solve_lambert, solve_lambert_branch,
+    Branch, Direction, Elements, Transfer, propagate_kepler, solve_lambert, solve_lambert_branch,
     state_from_elements,
 };
 use std::hint::black_box;

@@ -9,6 +9,7 @@
 use j2lambert::Body;
 use j2lambert::Vector3;
 use j2lambert::dynamics::{PropagationOptions, State};
+use j2lambert::kepler::Transfer;
 use j2lambert::learn::dataset::DEFAULT_MAX_DV_KM_S;
 use j2lambert::learn::igg::prior_velocity;
 use j2lambert::learn::ranges::SampleRanges;

@@ -3,7 +3,7 @@
 
 use j2lambert::Vector3;
 use j2lambert::kepler::{
-    Branch, Direction, Elements, LambertError, LambertSolution, from_rp_ra, min_tof_s,
+    Branch, Direction, Elements, LambertError, LambertSolution, Transfer, from_rp_ra, min_tof_s,
     propagate_kepler, solve_lambert, solve_lambert_branch, state_from_elements,
 };
 use j2lambert::rng::Rng;

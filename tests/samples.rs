@@ -2,7 +2,7 @@
 
 use j2lambert::Body;
 use j2lambert::dynamics::{PropagationOptions, State, propagate};
-use j2lambert::kepler::{Branch, propagate_kepler};
+use j2lambert::kepler::{Branch, Transfer, propagate_kepler};
 use j2lambert::learn::dataset::{Recipe, build_dataset, train_guess_model};
 use j2lambert::learn::features::SampleForm;
 use j2lambert::learn::library::ModelLibrary;

@@ -5,7 +5,7 @@
 mod cases;
 
 use j2lambert::dynamics::{PropagationOptions, State, propagate, propagate_with_velocity_partials};
-use j2lambert::kepler::{Branch, Direction, min_tof_s, solve_lambert_branch};
+use j2lambert::kepler::{Branch, Direction, Transfer, min_tof_s, solve_lambert_branch};
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::solve::shooting::Stop;
 use j2lambert::solve::verify::verification_options;

@@ -14,7 +14,8 @@ use j2lambert::reference;
 
 use j2lambert::dynamics::{State, propagate};
 use j2lambert::kepler::{
-    Branch, Direction, Elements, solve_lambert_branch, state_from_elements, swept_angle_rad,
+    Branch, Direction, Elements, Transfer, solve_lambert_branch, state_from_elements,
+    swept_angle_rad,
 };
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::rng::Rng;
