@@ -25,8 +25,25 @@ pub use dop853::{
 };
 pub use j2::J2Gravity;
 pub use propagate::{
-    Propagation, PropagationError, PropagationOptions, State, propagate, propagate_with_stm,
-    propagate_with_velocity_partials,
+    Propagation, PropagationError, PropagationOptions, State, propagate_physical,
+    propagate_with_stm, propagate_with_velocity_partials,
 };
 pub use sundman::propagate_sundman;
 pub use trajectory::sample_trajectory;
+
+/// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
+/// zero: returns `s0`): in Sundman's regularised time when `opts.regularized`
+/// ([`sundman::propagate_sundman`]), else in physical time ([`propagate_physical`]).
+#[inline]
+pub fn propagate(
+    body: &crate::body::Body,
+    s0: &State,
+    tof_s: f64,
+    opts: &PropagationOptions,
+) -> Result<Propagation, PropagationError> {
+    if opts.regularized {
+        sundman::propagate_sundman(body, s0, tof_s, opts)
+    } else {
+        propagate_physical(body, s0, tof_s, opts)
+    }
+}

@@ -165,16 +165,14 @@ pub enum PropagationError {
 }
 
 /// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
-/// zero: returns `s0`); in regularised time when `opts.regularized`.
-pub fn propagate(
+/// zero: returns `s0`) in physical time, whatever `opts.regularized` says ([`super::propagate()`]
+/// dispatches on it).
+pub fn propagate_physical(
     body: &Body,
     s0: &State,
     tof_s: f64,
     opts: &PropagationOptions,
 ) -> Result<Propagation, PropagationError> {
-    if opts.regularized {
-        return super::sundman::propagate_sundman(body, s0, tof_s, opts);
-    }
     validate(body, s0, tof_s, opts)?;
     let g = J2Gravity::new(body);
     let rhs = |_t: f64, y: &[f64; 6], dy: &mut [f64; 6]| state_rhs(&g, y, dy);

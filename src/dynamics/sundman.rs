@@ -80,7 +80,7 @@ fn propagate_swept(
     };
     let opts = &physical;
     if tof_s <= 0.0 {
-        let p = super::propagate(body, s0, tof_s, opts)?;
+        let p = super::propagate::propagate_physical(body, s0, tof_s, opts)?;
         let swept = -step_angle(&s0.r, &s0.v, &p.state.r);
         return Ok((p, swept));
     }

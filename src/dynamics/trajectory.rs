@@ -1,10 +1,10 @@
 //! Trajectory sampling for plots: states at evenly spaced times along one propagation.
 //!
 //! Method: a single DOP853 integration over the whole arc (the same step sequence as
-//! [`super::propagate::propagate`]), with the samples inside each step taken from the step's
+//! [`super::propagate()`]), with the samples inside each step taken from the step's
 //! 7th-order dense output (Hairer, Nørsett & Wanner, *Solving ODEs I*, §II.6; CONTD8 of
 //! `dop853.f`). Dense output costs 3 extra evaluations per step that holds a sample and does
-//! not change the steps, so the last sample is exactly [`super::propagate::propagate`]'s final
+//! not change the steps, so the last sample is exactly [`super::propagate()`]'s final
 //! state and the interpolated ones are accurate to about the integration tolerance.
 //!
 //! Conventions: times in seconds from the start (`0` to `tof_s`, negative when backward);

@@ -6,12 +6,9 @@
 //! enforce it. For the paper's 10-50x4-3 network one call takes about a microsecond.
 
 use super::LearnError;
-use super::network::{Activation, MlpConfig};
+pub use super::architecture::MAX_WIDTH;
+use super::architecture::{Activation, MlpConfig};
 use crate::rng::Rng;
-
-/// The widest layer the allocation-free forward pass supports (inputs, hidden width and
-/// outputs alike). The two scratch buffers take `2 * MAX_WIDTH * 8` = 4 KiB of stack.
-pub const MAX_WIDTH: usize = 256;
 
 /// One dense (fully connected) layer: `y = W x + b`.
 #[derive(Clone, Debug, PartialEq)]

@@ -41,6 +41,7 @@
 //! [`Model::load_from_bytes`]: crate::learn::Model::load_from_bytes
 //! [`Model::predict`]: crate::learn::Model::predict
 
+pub mod architecture;
 pub mod dataset;
 pub mod features;
 pub mod forms;

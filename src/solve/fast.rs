@@ -412,7 +412,10 @@ fn virtual_target(sh: &mut Shooter, first: Iterate, cap: usize) -> Result<Stop, 
         }
         let ratio = it.miss_km / last_miss;
         if ratio > VT_MAX_RATIO {
-            return Err(Handover::Contracted { ratio });
+            return Err(Handover::Contracted {
+                ratio,
+                limit: VT_MAX_RATIO,
+            });
         }
         if let Some((prev_aim, prev_dev)) = last {
             let da = aim - prev_aim;

@@ -30,12 +30,12 @@
 //!   or collisions, and going on only burns propagations).
 
 use super::stage::{Note, Outcome, Stage, StageRun, compose};
+pub use super::stage::{Stop, TrialFailure};
 use super::verify::{Verified, verification_options_from, verify};
 use super::{Leg, Method, Solution, SolveError, SolveOptions, Status, sig4};
 use crate::Vector3;
 use crate::dynamics::{
-    Propagation, PropagationError, PropagationOptions, State, propagate,
-    propagate_with_velocity_partials,
+    Propagation, PropagationOptions, State, propagate, propagate_with_velocity_partials,
 };
 use crate::kepler::{LambertError, LambertSolution, periapsis_in_arc_km};
 use nalgebra::Matrix3;
@@ -116,152 +116,6 @@ impl Iterate {
     pub fn settled(&self, tol_km: f64) -> Option<bool> {
         let v = self.verified.as_ref()?;
         Some(self.meets(tol_km) || v.integration_error_km >= 0.5 * tol_km)
-    }
-}
-
-/// Why an iteration ended.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Stop {
-    /// The miss went below the tolerance.
-    Converged,
-    /// The iteration cap was reached.
-    CapReached { cap: usize },
-    /// The miss grew beyond [`DIVERGED_FACTOR`] times its scale.
-    Diverged { miss_km: f64, limit_km: f64 },
-    /// A state, a Jacobian or a step was not finite.
-    NonFinite { what: String },
-    /// The Jacobian could not be inverted.
-    Singular,
-    /// A propagation failed.
-    Propagation(PropagationError),
-    /// hl's homotopy stalled: no fraction of the deviation down to `fraction` reduced the miss
-    /// (`failure`: why the last trials failed, when they did).
-    HomotopyStalled {
-        fraction: f64,
-        failure: Option<TrialFailure>,
-    },
-    /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
-    /// radius) passes below that radius: the solution this iteration heads for is an impact.
-    Impact {
-        min_radius_km: f64,
-        limit_km: f64,
-        miss_km: f64,
-    },
-    /// The leg's Keplerian solution passes periapsis deep inside the minimum radius
-    /// ([`KEPLER_IMPACT_DEPTH`]): no solution of its family stays above it.
-    KeplerImpact { periapsis_km: f64, limit_km: f64 },
-}
-
-impl Stop {
-    /// Whether the iteration ended on an impact ([`Stop::Impact`], [`Stop::KeplerImpact`]).
-    pub fn is_impact(&self) -> bool {
-        matches!(self, Stop::Impact { .. } | Stop::KeplerImpact { .. })
-    }
-
-    /// Why an intermediate stage ended, without a verdict on the whole solve (for hand-over
-    /// notes such as "... : continued with Broyden").
-    pub fn reason(&self) -> String {
-        match self {
-            Stop::Converged => "met the tolerance".into(),
-            Stop::CapReached { cap } => format!("reached its iteration cap ({cap})"),
-            Stop::Diverged { miss_km, .. } => format!("diverged (miss {miss_km} km)"),
-            Stop::NonFinite { what } => format!("a non-finite {what}"),
-            Stop::Singular => "a singular Jacobian".into(),
-            Stop::Propagation(e) => format!("a failed propagation ({e})"),
-            Stop::HomotopyStalled { fraction, failure } => stalled(*fraction, failure),
-            Stop::Impact { min_radius_km, .. } => {
-                format!(
-                    "an arc through the body (minimum radius {} km)",
-                    sig4(*min_radius_km)
-                )
-            }
-            Stop::KeplerImpact { periapsis_km, .. } => format!(
-                "a Keplerian solution through the body (periapsis {} km)",
-                sig4(*periapsis_km)
-            ),
-        }
-    }
-
-    /// Words for a [`Solution::message`]; `best_miss_km` is the best miss reached.
-    pub fn describe(&self, best_miss_km: f64, tol_km: f64) -> String {
-        match self {
-            Stop::Converged => format!(
-                "the iteration met the tolerance ({tol_km} km), best miss {best_miss_km} km"
-            ),
-            Stop::CapReached { cap } => format!(
-                "not converged: reached the iteration cap ({cap}) with residual {best_miss_km} km \
-                 (tolerance {tol_km} km)"
-            ),
-            Stop::Diverged { miss_km, limit_km } => format!(
-                "diverged: the miss grew to {miss_km} km (limit {limit_km} km); best miss \
-                 {best_miss_km} km"
-            ),
-            Stop::NonFinite { what } => {
-                format!("not converged: non-finite {what}; best miss {best_miss_km} km")
-            }
-            Stop::Singular => {
-                format!("not converged: singular Jacobian d rf / d v0; best miss {best_miss_km} km")
-            }
-            Stop::Propagation(e) => {
-                format!("not converged: {e}; best miss {best_miss_km} km")
-            }
-            Stop::HomotopyStalled { fraction, failure } => format!(
-                "not converged: {}; best miss {best_miss_km} km",
-                stalled(*fraction, failure)
-            ),
-            Stop::Impact {
-                min_radius_km,
-                limit_km,
-                miss_km,
-            } => format!(
-                "impact: an iterate {} km from rf passes {} km from the centre, below the \
-                 minimum radius {} km: the solution it heads for goes through the body",
-                sig4(*miss_km),
-                sig4(*min_radius_km),
-                sig4(*limit_km)
-            ),
-            Stop::KeplerImpact {
-                periapsis_km,
-                limit_km,
-            } => format!(
-                "impact: the leg's Keplerian solution passes periapsis {} km from the centre, \
-                 deep below the minimum radius {} km: no arc of this family clears the body",
-                sig4(*periapsis_km),
-                sig4(*limit_km)
-            ),
-        }
-    }
-}
-
-/// Why a homotopy trial failed.
-#[derive(Clone, Debug, PartialEq)]
-pub enum TrialFailure {
-    /// Its propagation failed.
-    Propagation(PropagationError),
-    /// Moving the aim point made the Keplerian problem unsolvable.
-    Kepler(LambertError),
-}
-
-impl std::fmt::Display for TrialFailure {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            TrialFailure::Propagation(e) => write!(f, "the trial's propagation failed: {e}"),
-            TrialFailure::Kepler(e) => write!(
-                f,
-                "moving the aim point made the Keplerian problem unsolvable: {e}"
-            ),
-        }
-    }
-}
-
-fn stalled(fraction: f64, failure: &Option<TrialFailure>) -> String {
-    match failure {
-        Some(e) => {
-            format!("homotopy stalled: every trial down to a fraction {fraction:e} failed ({e})")
-        }
-        None => format!(
-            "homotopy stalled: no fraction of the deviation down to {fraction:e} reduces the miss"
-        ),
     }
 }
 
