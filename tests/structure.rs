@@ -180,3 +180,46 @@ fn no_lint_is_silenced_for_too_many_arguments() {
         .collect();
     assert!(found.is_empty(), "{found:?}");
 }
+
+/// `cargo tree`'s features of every crate, one line each, with or without the dev-dependencies.
+fn resolved_features(with_dev: bool) -> BTreeSet<String> {
+    let mut cmd = std::process::Command::new(env!("CARGO"));
+    cmd.current_dir(env!("CARGO_MANIFEST_DIR")).args([
+        "tree",
+        "--offline",
+        "--locked",
+        "--prefix",
+        "none",
+        "--format",
+        "{p} {f}",
+    ]);
+    if !with_dev {
+        cmd.args(["--edges", "no-dev"]);
+    }
+    let out = cmd.output().expect("cargo runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout)
+        .unwrap()
+        .lines()
+        .map(|l| l.trim_end_matches(" (*)").to_string())
+        .collect()
+}
+
+/// The run command (`cargo run --release`) and the test command (`cargo test --release`)
+/// share one build of the dependencies only when the dev-dependencies turn on no feature of
+/// a shared crate that the normal build lacks (Cargo.toml names those features).
+#[test]
+fn the_test_build_reuses_the_run_builds_dependencies() {
+    let normal = resolved_features(false);
+    let with_dev = resolved_features(true);
+    let differ: Vec<&String> = normal.difference(&with_dev).collect();
+    assert!(
+        differ.is_empty(),
+        "crates whose features the dev-dependencies change (add those features to \
+         [dependencies]): {differ:?}"
+    );
+}
