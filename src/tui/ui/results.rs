@@ -9,7 +9,7 @@
 use super::{kms, pane_block, sci, sig};
 use crate::scenario::tour::{TourTotal, tour_total};
 use crate::scenario::{LegResult, VariantResult};
-use crate::solve::{Method, Solution};
+use crate::solve::{Method, Outcome, Solution, Stage, StageRun, StartPoint};
 use crate::tui::app::{App, Pane};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -225,11 +225,65 @@ fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
             t.bad(),
         ));
     }
-    if let Some(msg) = &s.message {
-        let style = if s.converged { t.warn() } else { t.bad() };
-        lines.push(Line::styled(msg.clone(), style));
+    if s.converged {
+        // A converged solve's message is its notes and hand-over chain: both from the data.
+        for note in &s.notes {
+            lines.push(Line::styled(note.to_string(), t.warn()));
+        }
+        if s.stages.len() > 1 {
+            lines.push(Line::styled(stage_chain(&s.stages), t.dim()));
+        }
+    } else if let Some(msg) = &s.message {
+        lines.push(Line::styled(msg.clone(), t.bad()));
     }
     lines
+}
+
+/// The stages of a solve on one line, e.g. "stages: VT ✗ → Broyden ✗ → Newton (best) ✓ · 12
+/// it, 20 prop".
+pub fn stage_chain(stages: &[StageRun]) -> String {
+    let names: Vec<String> = stages
+        .iter()
+        .map(|r| {
+            let name = match r.stage {
+                Stage::VirtualTarget {
+                    from: StartPoint::FullTurn,
+                } => "VT (full turn)".to_string(),
+                Stage::VirtualTarget { .. } => "VT".into(),
+                Stage::PlaneSearch { planes } => format!("plane search ({planes})"),
+                Stage::Broyden { .. } => "Broyden".into(),
+                Stage::Newton { from, .. } => format!("Newton ({})", start_label(from)),
+                Stage::Homotopy => "hl".into(),
+                Stage::Continuation => "J2 continuation".into(),
+            };
+            let mark = match r.outcome {
+                Outcome::Converged => "✓",
+                Outcome::Done => "·",
+                Outcome::Stopped(_) | Outcome::HandedOver(_) => "✗",
+            };
+            format!("{name} {mark}")
+        })
+        .collect();
+    let iterations: usize = stages.iter().map(|r| r.iterations).sum();
+    let propagations: usize = stages
+        .iter()
+        .map(|r| r.propagations + r.stm_propagations)
+        .sum();
+    format!(
+        "stages: {} · {iterations} it, {propagations} prop",
+        names.join(" → ")
+    )
+}
+
+fn start_label(p: StartPoint) -> &'static str {
+    match p {
+        StartPoint::Keplerian => "Kepler",
+        StartPoint::Network => "network",
+        StartPoint::Best => "best",
+        StartPoint::Latest => "latest",
+        StartPoint::FullTurn => "full turn",
+        StartPoint::Plane { .. } => "plane",
+    }
 }
 
 /// Per method over the whole tour, by the library's [`tour_total`] (as `j2lambert run`
@@ -305,4 +359,49 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
         Constraint::Length(5),
     ];
     f.render_widget(Table::new(body, widths).header(header), table_a);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::{Handover, JacobianKind};
+
+    fn run(stage: Stage, outcome: Outcome, iterations: usize) -> StageRun {
+        StageRun {
+            stage,
+            iterations,
+            propagations: iterations + 1,
+            stm_propagations: 0,
+            kepler_solves: iterations,
+            outcome,
+        }
+    }
+
+    #[test]
+    fn the_stage_chain_is_read_from_the_stages() {
+        let stages = [
+            run(
+                Stage::VirtualTarget {
+                    from: StartPoint::Keplerian,
+                },
+                Outcome::HandedOver(Handover::Contracted {
+                    ratio: 0.7,
+                    limit: 0.5,
+                }),
+                1,
+            ),
+            run(
+                Stage::Newton {
+                    from: StartPoint::Best,
+                    jacobian: JacobianKind::VelocityPartials,
+                },
+                Outcome::Converged,
+                3,
+            ),
+        ];
+        assert_eq!(
+            stage_chain(&stages),
+            "stages: VT ✗ → Newton (best) ✓ · 4 it, 6 prop"
+        );
+    }
 }
