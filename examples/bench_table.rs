@@ -25,7 +25,9 @@ fn main() {
         .expect("usage: bench_table BENCH.json");
     let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
     let doc: Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{path}: {e}"));
-    let rows = doc["rows"].as_array().expect("a bench --json document has rows");
+    let rows = doc["rows"]
+        .as_array()
+        .expect("a bench --json document has rows");
     // (N, method, branch kind) -> row
     let mut by: BTreeMap<(u64, String, String), &Value> = BTreeMap::new();
     for r in rows {
@@ -80,7 +82,12 @@ fn main() {
         });
         let others: Vec<String> = ["dnn", "sn", "hl"]
             .iter()
-            .map(|m| ratio(get(n, m, "truth").and_then(|r| f(r, "convergence_ratio")), 2))
+            .map(|m| {
+                ratio(
+                    get(n, m, "truth").and_then(|r| f(r, "convergence_ratio")),
+                    2,
+                )
+            })
             .collect();
         let over_sn = match (total(n, "fast"), total(n, "sn")) {
             (Some(a), Some(b)) if b > 0.0 => format!("{:.2}", a / b),

@@ -1126,3 +1126,32 @@ fn keys_cycle_panes_and_plots_move_and_delete_legs_and_close_popups() {
     let effects = a.update(Event::ctrl('c'));
     assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
 }
+
+/// The Results pane's conv column says what the verified arc is, in `run`'s words.
+#[test]
+fn results_say_impact_and_wrong_family_in_the_conv_column() {
+    let mut a = solved_app();
+    a.leg_sel = 0;
+    let id = a.legs[0].id;
+    let res = a.results.get_mut(&id).unwrap();
+    for (r, status) in res
+        .by_method
+        .iter_mut()
+        .zip([Status::Impact, Status::WrongFamily])
+    {
+        let s = r.variants[0].solution.as_mut().unwrap();
+        s.status = status;
+        s.converged = false;
+    }
+    a.set_focus(Pane::Results);
+    let text = screen(&mut a, 100, 30);
+    let row = |m: &str| {
+        text.lines()
+            .find(|l| l.contains(&format!("│{m} ")))
+            .unwrap_or_else(|| panic!("no {m} row in\n{text}"))
+            .to_string()
+    };
+    assert!(row("fast").contains(" imp "), "{text}");
+    assert!(row("dnn").contains(" fam "), "{text}");
+    assert!(row("sn").contains(" yes "), "{text}");
+}

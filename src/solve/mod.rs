@@ -270,6 +270,21 @@ pub struct Solution {
     pub notes: Vec<Note>,
 }
 
+impl Solution {
+    /// The status in a table's few letters: `yes`, `NO`, `imp` (arrives through the body),
+    /// `fam` (arrives in another family), `imp!` (through the body, counted as converged
+    /// with `allow_impact`).
+    pub fn status_word(&self) -> &'static str {
+        match self.status {
+            Status::Converged if self.impact => "imp!",
+            Status::Converged => "yes",
+            Status::NotConverged => "NO",
+            Status::Impact => "imp",
+            Status::WrongFamily => "fam",
+        }
+    }
+}
+
 /// Why a solve could not start.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SolveError {

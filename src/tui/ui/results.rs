@@ -9,7 +9,7 @@
 use super::{kms, pane_block, sci, sig};
 use crate::scenario::tour::{TourTotal, tour_total};
 use crate::scenario::{LegResult, VariantResult};
-use crate::solve::{Method, Outcome, Solution, Stage, StageRun, StartPoint};
+use crate::solve::{Method, Outcome, Solution, Stage, StageRun, StartPoint, Status};
 use crate::tui::app::{App, Pane};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -135,11 +135,12 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                 Some(v) => match &v.solution {
                     Err(_) => Row::new(vec![name, Cell::from(Span::styled("error", t.bad()))]),
                     Ok(s) => {
-                        let (conv, style) = if s.converged {
-                            ("yes", t.ok())
-                        } else {
-                            ("NO", t.bad())
+                        let style = match s.status {
+                            Status::Converged if s.impact => t.warn(),
+                            Status::Converged => t.ok(),
+                            _ => t.bad(),
                         };
+                        let conv = s.status_word();
                         let miss_style = if s.converged { t.text() } else { t.bad() };
                         Row::new(pick(vec![
                             name,
@@ -219,7 +220,7 @@ fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
             sig((s.v0 - s.kepler_v0).norm(), 3)
         )),
     ])];
-    if !s.converged {
+    if s.status == Status::NotConverged {
         lines.push(Line::styled(
             format!("stopped at a miss of {} km", sci(s.miss_km)),
             t.bad(),
