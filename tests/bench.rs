@@ -2,7 +2,7 @@
 //! v0 reaching rf), the statistics of a small run, and the command's JSON and CSV files.
 
 use j2lambert::Body;
-use j2lambert::bench::{self, BranchKind, Config, draw_cases, parse_revs};
+use j2lambert::bench::{self, BranchKind, Cases, Config, draw_cases, parse_revs};
 use j2lambert::cli::thread_pool;
 use j2lambert::dynamics::{PropagationOptions, State, propagate};
 use j2lambert::learn::ranges::SampleRanges;
@@ -82,13 +82,15 @@ fn cases_are_deterministic_and_known_solutions() {
 #[test]
 fn a_small_run_gives_a_row_per_method_and_n() {
     let config = Config {
-        body: jupiter(),
-        ranges: SampleRanges::default_for("jupiter"),
-        revs: vec![0, 2],
-        cases_per_rev: 3,
-        methods: vec![Method::Sn, Method::Hl],
-        seed: 5,
-        solve: SolveOptions::default(),
+        cases: Cases {
+            body: jupiter(),
+            ranges: SampleRanges::default_for("jupiter"),
+            revs: vec![0, 2],
+            cases_per_rev: 3,
+            methods: vec![Method::Sn, Method::Hl],
+            seed: 5,
+            solve: SolveOptions::default(),
+        },
         variants: bench::Variants::All,
     };
     let ticks = std::sync::atomic::AtomicUsize::new(0);
@@ -139,9 +141,12 @@ fn a_small_run_gives_a_row_per_method_and_n() {
     // Without sn there is no sn ratio.
     let rows = bench::run(
         &Config {
-            methods: vec![Method::Hl],
-            revs: vec![0],
-            cases_per_rev: 1,
+            cases: Cases {
+                methods: vec![Method::Hl],
+                revs: vec![0],
+                cases_per_rev: 1,
+                ..config.cases
+            },
             ..config
         },
         None,
@@ -382,10 +387,11 @@ fn stress_legs_lie_exactly_at_180_and_360_deg_with_known_solutions() {
 
 #[test]
 fn a_small_stress_run_gives_a_row_per_angle_n_and_method() {
-    use j2lambert::bench::stress::{StressAngle, StressConfig, run_cases, summarize_stress};
+    use j2lambert::bench::Cases;
+    use j2lambert::bench::stress::{StressAngle, run_cases, summarize_stress};
     let lib = j2lambert::learn::library::ModelLibrary::builtin();
     let model = lib.get("jupiter").map(|e| &e.guess);
-    let config = StressConfig {
+    let config = Cases {
         body: jupiter(),
         ranges: model.unwrap().ranges.clone(),
         revs: vec![0, 1],

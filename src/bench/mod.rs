@@ -517,9 +517,9 @@ pub fn summarize(results: &[CaseResult], revs: &[u32], methods: &[Method]) -> Ve
     rows
 }
 
-/// What to run.
+/// The cases a benchmark draws and how each is solved (the per-N bench and the stress cases).
 #[derive(Clone, Debug)]
-pub struct Config {
+pub struct Cases {
     pub body: Body,
     /// The orbit box (a model's ranges, or [`SampleRanges::default_for`] the body).
     pub ranges: SampleRanges,
@@ -528,6 +528,12 @@ pub struct Config {
     pub methods: Vec<Method>,
     pub seed: u64,
     pub solve: SolveOptions,
+}
+
+/// What the per-N bench runs: its cases, and which variants of each are solved.
+#[derive(Clone, Debug)]
+pub struct Config {
+    pub cases: Cases,
     /// Both branches (the default) or the known solution's only.
     pub variants: Variants,
 }
@@ -536,6 +542,8 @@ pub struct Config {
 /// pool; `tick` is called once per finished case (from any thread).
 pub fn run(config: &Config, model: Option<&GuessModel>, tick: &(dyn Fn() + Sync)) -> Vec<Row> {
     use rayon::prelude::*;
+    let variants = config.variants;
+    let config = &config.cases;
     let jobs: Vec<(u32, usize)> = config
         .revs
         .iter()
@@ -545,13 +553,7 @@ pub fn run(config: &Config, model: Option<&GuessModel>, tick: &(dyn Fn() + Sync)
         .into_par_iter()
         .map(|(n, k)| {
             let case = case_at(&config.body, &config.ranges, n, config.seed, k);
-            let r = run_case_variants(
-                &case,
-                &config.methods,
-                &config.solve,
-                model,
-                config.variants,
-            );
+            let r = run_case_variants(&case, &config.methods, &config.solve, model, variants);
             tick();
             r
         })

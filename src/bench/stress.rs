@@ -55,7 +55,7 @@
 //! [`KNOWN_V0_KM_S`]) and the ratio of cases where it converged to an arc through the body.
 //! A case's propagation-equivalent reference is one plain J2 propagation from v0_true.
 
-use super::{Case, CaseResult, PAPER, Row, run_case, summarize};
+use super::{Case, CaseResult, Cases, PAPER, Row, run_case, summarize};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, propagate};
@@ -66,7 +66,7 @@ use crate::learn::igg::GuessModel;
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::{direction_of, draw_orbit};
 use crate::rng::Rng;
-use crate::solve::{Leg, Method, SolveOptions, branches_for};
+use crate::solve::{Leg, Method, branches_for};
 use nalgebra::{Matrix2, Vector2};
 use std::f64::consts::{PI, TAU};
 
@@ -328,23 +328,11 @@ pub struct StressResult {
     pub result: CaseResult,
 }
 
-/// What `bench --stress` runs.
-#[derive(Clone, Debug)]
-pub struct StressConfig {
-    pub body: Body,
-    pub ranges: SampleRanges,
-    pub revs: Vec<u32>,
-    pub cases_per_rev: usize,
-    pub methods: Vec<Method>,
-    pub seed: u64,
-    pub solve: SolveOptions,
-}
-
 /// Draws every stress case (both angles, each N) and solves it with every method, in
 /// parallel over cases in the current rayon pool; `tick` is called once per finished case.
 /// Results come in order: angle, then N, then case.
 pub fn run_cases(
-    config: &StressConfig,
+    config: &Cases,
     model: Option<&GuessModel>,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<StressResult> {
@@ -411,11 +399,7 @@ pub fn summarize_stress(
 }
 
 /// Runs the stress cases and summarises them.
-pub fn run(
-    config: &StressConfig,
-    model: Option<&GuessModel>,
-    tick: &(dyn Fn() + Sync),
-) -> Vec<StressRow> {
+pub fn run(config: &Cases, model: Option<&GuessModel>, tick: &(dyn Fn() + Sync)) -> Vec<StressRow> {
     summarize_stress(
         &run_cases(config, model, tick),
         &config.revs,

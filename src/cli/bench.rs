@@ -8,8 +8,8 @@ use super::models::ModelArgs;
 use super::output::print_text;
 use super::parse;
 use super::{CliError, CmdResult, Outcome};
-use crate::bench::stress::{self, PAPER_STRESS, StressConfig, StressRow};
-use crate::bench::{self, Config, DEFAULT_SEED, PAPER, Row};
+use crate::bench::stress::{self, PAPER_STRESS, StressRow};
+use crate::bench::{self, Cases, Config, DEFAULT_SEED, PAPER, Row};
 use crate::body::Body;
 use crate::learn::ranges::SampleRanges;
 use crate::solve::{Method, SolveOptions};
@@ -377,16 +377,18 @@ pub fn run(args: &Args) -> CmdResult {
         return run_stress(args, &pool, model, ranges, &model_line);
     }
     let config = Config {
-        body: args.body.clone(),
-        ranges,
-        revs: args.revs.0.clone(),
-        cases_per_rev: args.cases_per_rev.unwrap_or(1000),
-        methods: args.methods.0.clone(),
-        seed: args.seed,
-        solve: SolveOptions::default(),
+        cases: Cases {
+            body: args.body.clone(),
+            ranges,
+            revs: args.revs.0.clone(),
+            cases_per_rev: args.cases_per_rev.unwrap_or(1000),
+            methods: args.methods.0.clone(),
+            seed: args.seed,
+            solve: SolveOptions::default(),
+        },
         variants: args.variants,
     };
-    let total = (config.revs.len() * config.cases_per_rev) as u64;
+    let total = (config.cases.revs.len() * config.cases.cases_per_rev) as u64;
     let pb = super::progress::bar(total, "bench");
     let start = Instant::now();
     let rows = pool.install(|| bench::run(&config, model, &|| pb.inc(1)));
@@ -396,9 +398,9 @@ pub fn run(args: &Args) -> CmdResult {
     let mut s = format!(
         "body {}  {} cases per N  seed {}  tolerance {} km  threads {}  wall {:.2} s\n",
         args.body.name,
-        config.cases_per_rev,
-        config.seed,
-        config.solve.tol_km,
+        config.cases.cases_per_rev,
+        config.cases.seed,
+        config.cases.solve.tol_km,
         pool.current_num_threads(),
         wall
     );
@@ -572,7 +574,7 @@ fn run_stress(
     ranges: SampleRanges,
     model_line: &str,
 ) -> CmdResult {
-    let config = StressConfig {
+    let config = Cases {
         body: args.body.clone(),
         ranges,
         revs: args.revs.0.clone(),

@@ -55,7 +55,7 @@ impl Job {
     pub fn steps(&self) -> usize {
         match self {
             Job::Solve { items, methods, .. } => items.len() * methods.len(),
-            Job::Bench { config } => config.revs.len(),
+            Job::Bench { config } => config.cases.revs.len(),
         }
     }
 }
@@ -266,10 +266,10 @@ pub fn run_job(
         }
         Job::Bench { config } => {
             let model = library
-                .get(&config.body.name)
+                .get(&config.cases.body.name)
                 .map(|e| &e.guess)
-                .filter(|g| g.matches_body(&config.body));
-            for (k, &n) in config.revs.iter().enumerate() {
+                .filter(|g| g.matches_body(&config.cases.body));
+            for (k, &n) in config.cases.revs.iter().enumerate() {
                 if stopped() {
                     return true;
                 }
@@ -279,10 +279,8 @@ pub fn run_job(
                     total,
                     what: format!("benchmark N = {n}"),
                 });
-                let one = bench::Config {
-                    revs: vec![n],
-                    ..config.clone()
-                };
+                let mut one = config.clone();
+                one.cases.revs = vec![n];
                 let rows = bench::run(&one, model, &|| {});
                 if !send(WorkerMsg::BenchRows { job: id, rows }) {
                     return true;
@@ -302,13 +300,15 @@ pub fn bench_config(body: &Body, library: &ModelLibrary, cases_per_rev: usize) -
         .map(|e| e.guess.ranges.clone())
         .unwrap_or_else(|| SampleRanges::default_for(&body.name));
     bench::Config {
-        body: body.clone(),
-        ranges,
-        revs: (0..=10).collect(),
-        cases_per_rev,
-        methods: Method::ALL.to_vec(),
-        seed: bench::DEFAULT_SEED,
-        solve: SolveOptions::default(),
+        cases: bench::Cases {
+            body: body.clone(),
+            ranges,
+            revs: (0..=10).collect(),
+            cases_per_rev,
+            methods: Method::ALL.to_vec(),
+            seed: bench::DEFAULT_SEED,
+            solve: SolveOptions::default(),
+        },
         // The benchmark plot shows the paper's protocol: one branch per case.
         variants: bench::Variants::Truth,
     }
