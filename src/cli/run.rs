@@ -10,9 +10,10 @@ use super::output::print_text;
 use super::parse;
 use super::scenario_arg::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
+use crate::scenario::report::LegReport;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
-use crate::solve::{Method, SolutionReport, Status};
+use crate::solve::{Method, Status};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
@@ -202,17 +203,6 @@ fn issue_json(i: &Issue) -> serde_json::Value {
     })
 }
 
-/// One solved variant of a leg in `run --json`: the solution's report and the leg's Δv.
-#[derive(serde::Serialize)]
-struct VariantReport<'a> {
-    revs: u32,
-    #[serde(flatten)]
-    solution: SolutionReport<'a>,
-    dv_departure_km_s: Option<f64>,
-    dv_arrival_km_s: Option<f64>,
-    dv_total_km_s: Option<f64>,
-}
-
 fn report_json(
     name: &str,
     body: &str,
@@ -220,55 +210,7 @@ fn report_json(
     totals: &[TourTotal],
     issues: &[&Issue],
 ) -> serde_json::Value {
-    let legs: Vec<_> = results
-        .iter()
-        .map(|r| {
-            let variants: Vec<_> = r
-                .variants
-                .iter()
-                .map(|v| match &v.solution {
-                    Ok(s) => serde_json::to_value(VariantReport {
-                        revs: v.leg.revs,
-                        solution: SolutionReport::from(s),
-                        dv_departure_km_s: v.dv_departure_km_s,
-                        dv_arrival_km_s: v.dv_arrival_km_s,
-                        dv_total_km_s: v.dv_total_km_s,
-                    })
-                    .expect("a variant report serializes"),
-                    Err(e) => serde_json::json!({
-                        "revs": v.leg.revs,
-                        "branch": v.leg.branch.to_string(),
-                        "error": e.to_string(),
-                    }),
-                })
-                .collect();
-            let best = r.best().map(|b| {
-                r.variants
-                    .iter()
-                    .position(|v| std::ptr::eq(v, b))
-                    .unwrap_or(0)
-            });
-            serde_json::json!({
-                "index": r.index,
-                "name": r.name,
-                "method": r.method.to_string(),
-                "variants": variants,
-                "best": best,
-            })
-        })
-        .collect();
-    let totals: Vec<_> = totals
-        .iter()
-        .map(|t| {
-            serde_json::json!({
-                "method": t.method.to_string(),
-                "legs": t.legs,
-                "converged_legs": t.converged_legs,
-                "dv_total_km_s": t.dv_total_km_s,
-                "seconds": t.seconds,
-            })
-        })
-        .collect();
+    let legs: Vec<LegReport> = results.iter().map(LegReport::from).collect();
     let issues: Vec<_> = issues.iter().map(|i| issue_json(i)).collect();
     serde_json::json!({
         "scenario": name,

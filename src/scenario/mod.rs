@@ -20,6 +20,7 @@ pub mod format;
 pub mod load;
 pub mod moons;
 pub mod plan;
+pub mod report;
 pub mod save;
 pub mod shipped;
 pub mod tour;

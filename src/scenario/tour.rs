@@ -116,8 +116,8 @@ pub fn solve_leg(
     }
 }
 
-/// Totals of one method over a tour.
-#[derive(Clone, Debug, PartialEq)]
+/// Totals of one method over a tour (the `totals` of `run --json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TourTotal {
     pub method: Method,
     /// Legs that were planned (bad legs are not counted).

@@ -1,0 +1,70 @@
+//! The serialized form of a solved leg (`run --json`'s `legs`), built on
+//! [`SolutionReport`] so a variant carries the same keys as `solve --json`.
+
+use super::tour::{LegResult, VariantResult};
+use crate::kepler::Branch;
+use crate::solve::{Method, SolutionReport};
+
+/// One variant of a leg: its solution's report and the leg's Δv, or why it could not be solved.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(untagged)]
+pub enum VariantReport<'a> {
+    Solved {
+        revs: u32,
+        #[serde(flatten)]
+        solution: SolutionReport<'a>,
+        dv_departure_km_s: Option<f64>,
+        dv_arrival_km_s: Option<f64>,
+        dv_total_km_s: Option<f64>,
+    },
+    Failed {
+        revs: u32,
+        branch: Branch,
+        error: String,
+    },
+}
+
+impl<'a> From<&'a VariantResult> for VariantReport<'a> {
+    fn from(v: &'a VariantResult) -> Self {
+        match &v.solution {
+            Ok(s) => VariantReport::Solved {
+                revs: v.leg.revs,
+                solution: SolutionReport::from(s),
+                dv_departure_km_s: v.dv_departure_km_s,
+                dv_arrival_km_s: v.dv_arrival_km_s,
+                dv_total_km_s: v.dv_total_km_s,
+            },
+            Err(e) => VariantReport::Failed {
+                revs: v.leg.revs,
+                branch: v.leg.branch,
+                error: e.to_string(),
+            },
+        }
+    }
+}
+
+/// A leg solved by one method: its variants and the index of the best one
+/// ([`LegResult::best`]).
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct LegReport<'a> {
+    pub index: usize,
+    pub name: &'a str,
+    pub method: Method,
+    pub variants: Vec<VariantReport<'a>>,
+    pub best: Option<usize>,
+}
+
+impl<'a> From<&'a LegResult> for LegReport<'a> {
+    fn from(r: &'a LegResult) -> Self {
+        let best = r
+            .best()
+            .and_then(|b| r.variants.iter().position(|v| std::ptr::eq(v, b)));
+        LegReport {
+            index: r.index,
+            name: &r.name,
+            method: r.method,
+            variants: r.variants.iter().map(VariantReport::from).collect(),
+            best,
+        }
+    }
+}
