@@ -7,6 +7,7 @@ use j2lambert::cli::{Cli, Outcome, error_chain, run};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
+    catch_file_size_limit();
     let code = match run(Cli::parse()) {
         Ok(outcome) => {
             if let Outcome::PartlyFailed(summary) = &outcome {
@@ -20,4 +21,16 @@ fn main() -> ExitCode {
         }
     };
     ExitCode::from(code)
+}
+
+/// Past a file-size limit (`ulimit -f`) the kernel sends SIGXFSZ, whose default action kills
+/// the process mid-write and leaves its temporary file behind. Caught, the write fails with
+/// "File too large" instead: the error is reported, the temporary file removed, the old file
+/// kept. (A caught signal is reset by exec, so child processes are unaffected.)
+fn catch_file_size_limit() {
+    #[cfg(unix)]
+    {
+        let flag = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let _ = signal_hook::flag::register(signal_hook::consts::SIGXFSZ, flag);
+    }
 }

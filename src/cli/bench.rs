@@ -5,15 +5,15 @@
 //! [`crate::bench::stress`]).
 
 use super::models::ModelArgs;
-use super::output::print_text;
+use super::output::{check_report_target, print_text};
 use super::parse;
-use super::{CliError, CmdResult, Outcome};
+use super::{CmdResult, Outcome};
 use crate::bench::stress::{self, PAPER_STRESS, StressConfig, StressRow};
 use crate::bench::{self, Config, DEFAULT_SEED, PAPER, Row};
 use crate::body::Body;
 use crate::learn::ranges::SampleRanges;
 use crate::solve::{Method, SolveOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `j2lambert bench`.
@@ -218,29 +218,6 @@ fn csv<T: serde::Serialize>(columns: &[&str], rows: &[T]) -> String {
     s
 }
 
-/// Checks before the run that `path` can be written: its folder exists and it is not a folder
-/// (else bad input).
-fn check_writable(flag: &str, path: &Path) -> Result<(), CliError> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        bail_input!(
-            "{flag} {}: cannot write the file: folder {} does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
-    if path.is_dir() {
-        bail_input!(
-            "{flag} {}: cannot write the file: it is a folder",
-            path.display()
-        );
-    }
-    Ok(())
-}
-
 /// The statistics columns shared by the per-N and the stress tables, from iterations to /hl.
 fn row_stats(r: &Row) -> String {
     [
@@ -345,10 +322,10 @@ pub fn run(args: &Args) -> CmdResult {
         bail_input!("--cases-per-rev must be at least 1, got 0");
     }
     if let Some(p) = &args.json {
-        check_writable("--json", p)?;
+        check_report_target("--json", p)?;
     }
     if let Some(p) = &args.csv {
-        check_writable("--csv", p)?;
+        check_report_target("--csv", p)?;
     }
     let pool = super::thread_pool(args.threads)?;
     let lib = args.models.library();

@@ -93,6 +93,12 @@ pub fn run(args: &Args) -> CmdResult {
     if args.train_epochs == Some(0) {
         bail_input!("--train-epochs must be at least 1");
     }
+    if let Some(p) = &args.json {
+        super::output::check_report_target("--json", p)?;
+    }
+    if let Some(p) = &args.svg {
+        super::output::check_report_target("--svg", p)?;
+    }
     let ranges = args
         .ranges
         .ranges_from(SampleRanges::table1_for(&args.body.name))?;

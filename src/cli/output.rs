@@ -28,8 +28,18 @@ pub fn fmt_vec(v: &Vector3<f64>, decimals: usize) -> String {
 }
 
 /// Writes a report file named by a command-line flag (`--json FILE`, `--csv FILE`, ...)
-/// atomically (see [`crate::atomic_file`]); the error names the flag and the path.
+/// safely (see [`crate::atomic_file`]); the error names the flag and the path.
 pub fn write_report(flag: &str, path: &std::path::Path, text: &str) -> anyhow::Result<()> {
-    crate::atomic_file::write_atomic(path, text.as_bytes())
-        .map_err(|e| anyhow::anyhow!("{flag} {}: cannot write the file: {e}", path.display()))
+    crate::atomic_file::write_atomic(path, text.as_bytes()).map_err(|e| report_error(flag, &e))
+}
+
+/// Refuses, before any work, a report target that [`write_report`] would refuse (a directory,
+/// a FIFO or device, a missing directory): bad input, exit status 2.
+pub fn check_report_target(flag: &str, path: &std::path::Path) -> Result<(), super::CliError> {
+    crate::atomic_file::check_target(path)
+        .map_err(|e| super::CliError::input(report_error(flag, &e)))
+}
+
+fn report_error(flag: &str, e: &crate::atomic_file::WriteError) -> anyhow::Error {
+    anyhow::anyhow!("{flag} {}: cannot write the file: {e}", e.path().display())
 }

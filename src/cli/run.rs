@@ -35,6 +35,11 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> CmdResult {
+    for (flag, path) in [("--json", &args.json), ("--csv", &args.csv)] {
+        if let Some(p) = path {
+            super::output::check_report_target(flag, p)?;
+        }
+    }
     let (loaded, _) = load_scenario(&args.scenario).bad_input()?;
     let sc = &loaded.scenario;
     let plan = sc

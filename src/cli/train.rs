@@ -110,6 +110,9 @@ pub fn learn_class(e: LearnError) -> CliError {
 }
 
 pub fn run(args: &Args) -> CmdResult {
+    if let Some(p) = &args.sweep_json {
+        super::output::check_report_target("--sweep-json", p)?;
+    }
     let spec = if args.sweep.is_empty() {
         None
     } else {
@@ -150,14 +153,17 @@ pub fn run(args: &Args) -> CmdResult {
                 args.out.clone()
             };
             std::fs::create_dir_all(&dir)?;
-            let path = dir.join(format!(
-                "{}-samples-{}.bin",
-                args.body.name,
-                std::process::id()
-            ));
+            // A fresh directory of our own (removed on drop): a guessable name in a shared
+            // temporary directory could be a planted link, which the write would follow.
+            let scratch = tempfile::Builder::new()
+                .prefix(".j2lambert-samples-")
+                .tempdir_in(&dir)?;
+            let path = scratch
+                .path()
+                .join(format!("{}-samples.bin", args.body.name));
             write_samples(&args.body, &ranges, count, args.sample_seed, &path, &pool)?;
             let (_, samples) = read_samples(&path)?;
-            std::fs::remove_file(&path)?;
+            scratch.close()?;
             (
                 samples,
                 ranges,

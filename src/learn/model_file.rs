@@ -305,14 +305,19 @@ impl Model {
     }
 
     /// Writes `dir/<stem>.safetensors` and `dir/<stem>.json` (creating `dir` if needed).
-    /// Each file is written to a temporary name in `dir`, synced, then renamed over the
-    /// target, so a reader never sees a half-written file. Returns the two paths.
+    /// Each file is written safely ([`crate::atomic_file`]: a temporary file synced, then
+    /// renamed over the target), so a reader never sees a half-written file; both targets are
+    /// checked first, so a refused one leaves the other untouched too. Returns the two paths.
     pub fn save(&self, dir: &Path, stem: &str) -> Result<(PathBuf, PathBuf), LearnError> {
         let (st, json) = self.to_bytes()?;
         let st_path = dir.join(format!("{stem}.safetensors"));
         let json_path = dir.join(format!("{stem}.json"));
         std::fs::create_dir_all(dir)
             .map_err(|e| file_err(&dir.display().to_string(), format!("create directory: {e}")))?;
+        for p in [&st_path, &json_path] {
+            crate::atomic_file::check_target(p)
+                .map_err(|e| file_err(&p.display().to_string(), format!("write: {e}")))?;
+        }
         write_atomic(&st_path, &st)?;
         write_atomic(&json_path, json.as_bytes())?;
         Ok((st_path, json_path))
@@ -410,7 +415,7 @@ impl Model {
     }
 }
 
-/// Writes `data` to `path` atomically (see [`crate::atomic_file`]).
+/// Writes `data` to `path` safely (see [`crate::atomic_file`]).
 fn write_atomic(path: &Path, data: &[u8]) -> Result<(), LearnError> {
     crate::atomic_file::write_atomic(path, data)
         .map_err(|e| file_err(&path.display().to_string(), format!("write: {e}")))

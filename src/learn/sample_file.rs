@@ -2,12 +2,14 @@
 //! `.csv`). Both hold the same 24 columns per sample, in [`COLUMNS`] order.
 //!
 //! Binary layout: the 8 bytes `J2LSAMP1`, a little-endian u32 length, that many bytes of JSON
-//! header ([`SampleHeader`]), then rows of 24 little-endian f64. Files are written to a temporary
-//! name and renamed when complete, so an interrupted run never leaves a truncated file behind.
+//! header ([`SampleHeader`]), then rows of 24 little-endian f64. Files are written safely
+//! ([`crate::atomic_file`]): to a temporary file renamed over the target when complete, so an
+//! interrupted run never leaves a truncated file behind.
 
 use super::ranges::SampleRanges;
 use super::samples::Sample;
 use crate::Vector3;
+use crate::atomic_file::AtomicFile;
 use crate::kepler::Branch;
 use serde::{Deserialize, Serialize};
 use std::io::{BufRead, BufReader, BufWriter, Read, Write};
@@ -65,6 +67,11 @@ pub enum SampleFileError {
     },
     #[error("{path}: {what}")]
     Format { path: PathBuf, what: String },
+    #[error("{path}: cannot write the file: {source}")]
+    Write {
+        path: PathBuf,
+        source: crate::atomic_file::WriteError,
+    },
 }
 
 fn branch_code(b: Branch) -> f64 {
@@ -120,11 +127,11 @@ fn is_csv(path: &Path) -> bool {
         .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
 }
 
-/// Streams samples to a file: create, `write` batches, then `finish` renames it into place.
+/// Streams samples to a file: create, `write` batches, then `finish` renames it into place
+/// (dropped unfinished, it leaves the target as it was).
 pub struct SampleWriter {
     path: PathBuf,
-    tmp: PathBuf,
-    out: BufWriter<std::fs::File>,
+    out: BufWriter<AtomicFile>,
     csv: bool,
     written: usize,
 }
@@ -135,10 +142,11 @@ impl SampleWriter {
             path: path.to_path_buf(),
             source,
         };
-        let mut tmp = path.as_os_str().to_owned();
-        tmp.push(".partial");
-        let tmp = PathBuf::from(tmp);
-        let mut out = BufWriter::new(std::fs::File::create(&tmp).map_err(io)?);
+        let file = AtomicFile::create(path).map_err(|source| SampleFileError::Write {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut out = BufWriter::new(file);
         let csv = is_csv(path);
         if csv {
             let meta = serde_json::to_string(header).expect("header serialises");
@@ -153,7 +161,6 @@ impl SampleWriter {
         }
         Ok(SampleWriter {
             path: path.to_path_buf(),
-            tmp,
             out,
             csv,
             written: 0,
@@ -181,14 +188,22 @@ impl SampleWriter {
     }
 
     /// Flushes and moves the file into place; returns the number of samples written.
-    pub fn finish(mut self) -> Result<usize, SampleFileError> {
-        let io = |source| SampleFileError::Io {
-            path: self.path.clone(),
-            source,
+    pub fn finish(self) -> Result<usize, SampleFileError> {
+        let SampleWriter {
+            path, out, written, ..
+        } = self;
+        let file = match out.into_inner() {
+            Ok(file) => file,
+            Err(e) => {
+                return Err(SampleFileError::Io {
+                    path,
+                    source: e.into_error(),
+                });
+            }
         };
-        self.out.flush().map_err(io)?;
-        std::fs::rename(&self.tmp, &self.path).map_err(io)?;
-        Ok(self.written)
+        file.commit()
+            .map_err(|source| SampleFileError::Write { path, source })?;
+        Ok(written)
     }
 }
 

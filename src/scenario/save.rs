@@ -14,7 +14,7 @@ pub enum SaveError {
     #[error("cannot write scenario {path}: {error}")]
     Io {
         path: PathBuf,
-        error: std::io::Error,
+        error: crate::atomic_file::WriteError,
     },
     #[error("cannot write scenario field {field}: {error}")]
     Serialize { field: String, error: String },
@@ -81,7 +81,8 @@ impl Scenario {
         Ok(s)
     }
 
-    /// Saves to `path` atomically (a temporary file beside it, then a rename).
+    /// Saves to `path` safely (see [`crate::atomic_file`]: a temporary file beside it, then a
+    /// rename; a directory, FIFO or device is refused, a symbolic link written through).
     pub fn save(&self, path: &Path) -> Result<(), SaveError> {
         let text = self.to_toml()?;
         write_atomic(path, text.as_bytes())
@@ -92,7 +93,7 @@ fn leg_text(leg: &LegSpec) -> Result<String, SaveError> {
     key_values(&format!("legs '{}'", leg.name), leg)
 }
 
-/// Writes `bytes` to `path` atomically (see [`crate::atomic_file`]).
+/// Writes `bytes` to `path` safely (see [`crate::atomic_file`]).
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), SaveError> {
     crate::atomic_file::write_atomic(path, bytes).map_err(|error| SaveError::Io {
         path: path.to_path_buf(),
