@@ -1,11 +1,13 @@
 //! Input and output that lose nothing (issue 18): safe writes of every report, export and
 //! save (devices, FIFOs, directories and dangling links refused, planted links at guessable
-//! names ignored, permissions kept, a failed write leaving the old file byte-identical).
+//! names ignored, permissions kept, a failed write leaving the old file byte-identical), and
+//! the model library's limits and notes.
 
 #![cfg(unix)]
 
 use j2lambert::atomic_file::{WriteError, check_target, write_atomic};
 use j2lambert::learn::library::ModelLibrary;
+use j2lambert::learn::model_file::MAX_MODEL_FILE_BYTES;
 use std::os::unix::fs::{FileTypeExt, PermissionsExt, symlink};
 use std::path::Path;
 use std::process::{Command, Output};
@@ -309,4 +311,85 @@ fn a_model_save_with_a_refused_target_writes_neither_file() {
         "{e}"
     );
     assert_eq!(names_in(dir.path()), ["jupiter.json"]);
+}
+
+#[test]
+fn a_models_path_that_is_missing_or_not_a_directory_is_a_usage_error() {
+    let home = tempfile::tempdir().unwrap();
+    std::fs::write(home.path().join("file"), "x").unwrap();
+    for (path, why) in [
+        ("no-such-dir", "does not exist"),
+        ("file", "is not a directory"),
+    ] {
+        for args in [
+            vec!["models", "--models", path],
+            vec!["run", "earth-rendezvous", "--models", path],
+        ] {
+            let out = j2l(home.path(), &args);
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+            assert!(
+                err.contains("--models") && err.contains(path) && err.contains(why),
+                "{err}"
+            );
+        }
+    }
+}
+
+/// A sparse file one byte over the limit: refused on its length, named, and the built-in
+/// model used instead.
+#[test]
+fn a_model_file_above_the_size_limit_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let st = dir.path().join("jupiter.safetensors");
+    std::fs::File::create(&st)
+        .unwrap()
+        .set_len(MAX_MODEL_FILE_BYTES + 1)
+        .unwrap();
+    std::fs::copy("models/jupiter.json", dir.path().join("jupiter.json")).unwrap();
+    let lib = ModelLibrary::load(&[dir.path().to_path_buf()]);
+    assert_eq!(lib.problems.len(), 1, "{:?}", lib.problems);
+    let p = &lib.problems[0];
+    assert!(
+        p.contains("jupiter.safetensors") && p.contains("67108865 bytes"),
+        "{p}"
+    );
+    assert_eq!(lib.get("jupiter").unwrap().source.to_string(), "built-in");
+    assert_eq!(
+        lib.fallbacks(),
+        [format!("{p}; using the built-in model for jupiter")]
+    );
+}
+
+/// A broken model file: `run` says once on stderr that the built-in model stands in, however
+/// many legs use it; `models` lists the problem on stdout instead.
+#[test]
+fn the_fallback_to_a_built_in_model_is_said_once() {
+    let home = tempfile::tempdir().unwrap();
+    let models = home.path().join("mine");
+    std::fs::create_dir(&models).unwrap();
+    std::fs::write(models.join("jupiter.safetensors"), b"nope").unwrap();
+    std::fs::write(models.join("jupiter.json"), b"{}").unwrap();
+    let dir = models.to_str().unwrap();
+    let out = j2l(
+        home.path(),
+        &["run", "jovian-tour", "--method", "dnn", "--models", dir],
+    );
+    let err = stderr(&out);
+    let note = "using the built-in model for jupiter";
+    assert_eq!(err.matches(note).count(), 1, "{err}");
+    assert!(err.contains("mine/jupiter."), "{err}");
+    let legs = String::from_utf8_lossy(&out.stdout)
+        .matches(" dnn ")
+        .count();
+    assert!(
+        legs > 1,
+        "several legs used the model:\n{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+
+    let out = j2l(home.path(), &["models", "--models", dir]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(!stderr(&out).contains(note), "{}", stderr(&out));
+    assert!(String::from_utf8_lossy(&out.stdout).contains("mine/jupiter."));
 }

@@ -10,13 +10,41 @@ use std::path::PathBuf;
 #[derive(clap::Args, Debug, Clone)]
 pub struct ModelArgs {
     /// A directory of <body>.safetensors + <body>.json models, searched first.
-    #[arg(long)]
+    #[arg(long, value_parser = model_dir)]
     pub models: Option<PathBuf>,
+}
+
+/// An existing directory: a mistyped `--models` is a usage error (exit status 2), not a
+/// silent fall back to the other models. (The user model directory may be missing.)
+fn model_dir(s: &str) -> Result<PathBuf, String> {
+    let p = PathBuf::from(s);
+    match std::fs::metadata(&p) {
+        Ok(m) if m.is_dir() => Ok(p),
+        Ok(_) => Err(format!("{s} is not a directory")),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+            Err(format!("directory {s} does not exist"))
+        }
+        Err(e) => Err(format!("cannot read directory {s}: {e}")),
+    }
 }
 
 impl ModelArgs {
     /// The library: --models, then the user model directory, then the built-in models.
+    /// A model file that failed to load, and what is used instead, is said on stderr (once
+    /// per process, however many legs use the library).
     pub fn library(&self) -> ModelLibrary {
+        let lib = self.load();
+        static SAID: std::sync::Once = std::sync::Once::new();
+        SAID.call_once(|| {
+            for note in lib.fallbacks() {
+                eprintln!("warning: {note}");
+            }
+        });
+        lib
+    }
+
+    /// The library without the stderr notes (`j2lambert models` lists the problems itself).
+    pub fn load(&self) -> ModelLibrary {
         let mut dirs: Vec<PathBuf> = self.models.iter().cloned().collect();
         if let Some(user) = crate::paths::user_model_dir() {
             dirs.push(user);
@@ -36,7 +64,7 @@ pub struct Args {
 }
 
 pub fn run(args: &Args) -> CmdResult {
-    let lib = args.models.library();
+    let lib = args.models.load();
     if args.json {
         let entries: Vec<_> = lib
             .entries

@@ -2,7 +2,8 @@
 //! `--models DIR`, then the user model directory, then the models built into the binary.
 //!
 //! A directory holds `<body>.safetensors` beside `<body>.json`. A file that fails to load is
-//! reported in [`ModelLibrary::problems`] and skipped, so one bad file never hides the others.
+//! reported in [`ModelLibrary::problems`] and skipped, so one bad file never hides the others;
+//! [`ModelLibrary::fallbacks`] says what is used instead (a built-in model, say).
 
 use super::LearnError;
 use super::igg::GuessModel;
@@ -42,6 +43,9 @@ pub struct LibraryEntry {
 pub struct ModelLibrary {
     pub entries: Vec<LibraryEntry>,
     pub problems: Vec<String>,
+    /// The model name (None for a whole directory) and problem of each file that failed to
+    /// load, for [`Self::fallbacks`].
+    failed: Vec<(Option<String>, String)>,
 }
 
 impl ModelLibrary {
@@ -79,8 +83,17 @@ impl ModelLibrary {
     }
 
     fn add_dir(&mut self, dir: &Path) {
-        let Ok(rd) = std::fs::read_dir(dir) else {
-            return;
+        // A missing directory is normal (the user model directory before any training);
+        // one that cannot be read is said, like a file that cannot.
+        let rd = match std::fs::read_dir(dir) {
+            Ok(rd) => rd,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return,
+            Err(e) => {
+                let problem = format!("model directory {}: {e}", dir.display());
+                self.problems.push(problem.clone());
+                self.failed.push((None, problem));
+                return;
+            }
         };
         let mut files: Vec<PathBuf> = rd
             .filter_map(|e| e.ok().map(|e| e.path()))
@@ -95,9 +108,31 @@ impl ModelLibrary {
                 .unwrap_or_default();
             match load_pair(&st, &js) {
                 Ok(g) => self.push(&stem, ModelSource::File(st.clone()), g),
-                Err(e) => self.problems.push(e.to_string()),
+                Err(e) => {
+                    self.problems.push(e.to_string());
+                    self.failed.push((Some(stem), e.to_string()));
+                }
             }
         }
+    }
+
+    /// For each model file (or directory) that failed to load, the problem and what is used
+    /// instead: the next model of that name in the search order (often the built-in one), or
+    /// none.
+    pub fn fallbacks(&self) -> Vec<String> {
+        self.failed
+            .iter()
+            .map(|(name, problem)| match name {
+                None => format!("{problem}; the other model directories are used"),
+                Some(name) => match self.get(name) {
+                    Some(e) => format!("{problem}; using the {} model for {name}", e.source),
+                    None => format!(
+                        "{problem}; there is no other model for {name}, so its legs start from \
+                         the Keplerian guess"
+                    ),
+                },
+            })
+            .collect()
     }
 
     /// The model for a body name (case-insensitive).

@@ -25,6 +25,11 @@ use std::path::{Path, PathBuf};
 /// Version of the file layout written by [`Model::save`]; loading refuses other versions.
 pub const FORMAT_VERSION: u32 = 1;
 
+/// The largest model file (either of the two) [`Model::load`] reads: a network of the largest
+/// shape this crate trains is well under 1 MiB, so a bigger file is not one of its models,
+/// and reading it whole could exhaust memory. Checked on the file's length, before reading.
+pub const MAX_MODEL_FILE_BYTES: u64 = 64 * 1024 * 1024;
+
 /// How a model was trained (all zeros for a model that was not trained by [`train`](super::train)).
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TrainSummary {
@@ -327,8 +332,8 @@ impl Model {
     pub fn load(safetensors_path: &Path, json_path: &Path) -> Result<Self, LearnError> {
         let st_name = safetensors_path.display().to_string();
         let json_name = json_path.display().to_string();
-        let st = std::fs::read(safetensors_path).map_err(|e| file_err(&st_name, e.to_string()))?;
-        let json = std::fs::read(json_path).map_err(|e| file_err(&json_name, e.to_string()))?;
+        let st = read_limited(safetensors_path, &st_name)?;
+        let json = read_limited(json_path, &json_name)?;
         Self::parse(&st, &st_name, &json, &json_name)
     }
 
@@ -413,6 +418,37 @@ impl Model {
             .map_err(|e| file_err(json_name, e.to_string()))?;
         Ok(model)
     }
+}
+
+/// Reads a model file of at most [`MAX_MODEL_FILE_BYTES`]; a larger one, or one that is not
+/// a regular file (a FIFO would block the read), is refused before it is read.
+fn read_limited(path: &Path, name: &str) -> Result<Vec<u8>, LearnError> {
+    use std::io::Read;
+    let too_big = |len: u64| {
+        file_err(
+            name,
+            format!(
+                "{len} bytes, more than a model file may have ({MAX_MODEL_FILE_BYTES} bytes, \
+                 64 MiB)"
+            ),
+        )
+    };
+    let meta = std::fs::metadata(path).map_err(|e| file_err(name, e.to_string()))?;
+    if !meta.is_file() {
+        return Err(file_err(name, "not a regular file"));
+    }
+    if meta.len() > MAX_MODEL_FILE_BYTES {
+        return Err(too_big(meta.len()));
+    }
+    // Read one byte past the limit at most: the file may have grown since the check.
+    let mut data = Vec::with_capacity(meta.len() as usize);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(MAX_MODEL_FILE_BYTES + 1).read_to_end(&mut data))
+        .map_err(|e| file_err(name, e.to_string()))?;
+    if data.len() as u64 > MAX_MODEL_FILE_BYTES {
+        return Err(too_big(data.len() as u64));
+    }
+    Ok(data)
 }
 
 /// Writes `data` to `path` safely (see [`crate::atomic_file`]).
