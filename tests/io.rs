@@ -1,7 +1,7 @@
 //! Input and output that lose nothing (issue 18): safe writes of every report, export and
 //! save (devices, FIFOs, directories and dangling links refused, planted links at guessable
-//! names ignored, permissions kept, a failed write leaving the old file byte-identical), and
-//! the model library's limits and notes.
+//! names ignored, permissions kept, a failed write leaving the old file byte-identical), the
+//! model library's limits and notes, and the TUI restoring the terminal on a signal.
 
 #![cfg(unix)]
 
@@ -10,7 +10,7 @@ use j2lambert::learn::library::ModelLibrary;
 use j2lambert::learn::model_file::MAX_MODEL_FILE_BYTES;
 use std::os::unix::fs::{FileTypeExt, PermissionsExt, symlink};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
 
 const BIN: &str = env!("CARGO_BIN_EXE_j2lambert");
 
@@ -392,4 +392,90 @@ fn the_fallback_to_a_built_in_model_is_said_once() {
     assert_eq!(out.status.code(), Some(1));
     assert!(!stderr(&out).contains(note), "{}", stderr(&out));
     assert!(String::from_utf8_lossy(&out.stdout).contains("mine/jupiter."));
+}
+
+/// The TUI under a pseudo-terminal (`script`), killed by each signal: the terminal's settings
+/// are as before (raw mode off), the screen sequences that undo the setup were written after
+/// it, and the process ended by the signal (status 128 + signal).
+#[test]
+fn the_tui_restores_the_terminal_on_each_terminating_signal() {
+    for (name, number) in [("TERM", 15), ("HUP", 1), ("INT", 2), ("QUIT", 3)] {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        // stty works on the pseudo-terminal; the TUI reads it through /dev/tty (a background
+        // job's stdin is /dev/null); `ulimit -c 0`: no core file for SIGQUIT.
+        let inner = format!(
+            "ulimit -c 0; stty cols 100 rows 30; stty -g > before\n\
+             '{BIN}' tui </dev/tty &\necho $! > pid\nwait $!\necho $? > status\n\
+             stty -g > after\n"
+        );
+        std::fs::write(d.join("inner.sh"), inner).unwrap();
+        let mut script = Command::new("script")
+            .args(["-qfec", "sh inner.sh", "typescript"])
+            .current_dir(d)
+            .env("J2LAMBERT_HOME", d)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("script (util-linux) runs");
+        let transcript = || std::fs::read(d.join("typescript")).unwrap_or_default();
+        let started = wait_for(|| contains(&transcript(), b"\x1b[?1049h"));
+        assert!(
+            started,
+            "SIG{name}: the TUI did not start: {:?}",
+            String::from_utf8_lossy(&transcript())
+        );
+        assert!(wait_for(|| d.join("pid").exists()));
+        let pid = std::fs::read_to_string(d.join("pid")).unwrap();
+        let kill = Command::new("kill")
+            .args([&format!("-{name}"), pid.trim()])
+            .status()
+            .unwrap();
+        assert!(kill.success());
+        // script ends with its shell, once it has copied the last output to the transcript.
+        let ended = wait_for(|| script.try_wait().unwrap().is_some());
+        if !ended {
+            let _ = script.kill();
+            let _ = script.wait();
+        }
+        assert!(ended, "SIG{name}: the TUI or script did not end");
+        let status = std::fs::read_to_string(d.join("status")).unwrap();
+        assert_eq!(status.trim(), (128 + number).to_string(), "SIG{name}");
+        let before = std::fs::read_to_string(d.join("before")).unwrap();
+        let after = std::fs::read_to_string(d.join("after")).unwrap();
+        assert_eq!(
+            before, after,
+            "SIG{name}: terminal settings changed (raw mode left on?)"
+        );
+        let t = transcript();
+        let entered = find_last(&t, b"\x1b[?1049h").unwrap();
+        let rest = &t[entered..];
+        for seq in [&b"\x1b[?1049l"[..], b"\x1b[?25h"] {
+            assert!(
+                contains(rest, seq),
+                "SIG{name}: {:?} not written",
+                String::from_utf8_lossy(seq)
+            );
+        }
+    }
+}
+
+fn wait_for(mut done: impl FnMut() -> bool) -> bool {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(20);
+    while std::time::Instant::now() < deadline {
+        if done() {
+            return true;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    false
+}
+
+fn contains(hay: &[u8], needle: &[u8]) -> bool {
+    hay.windows(needle.len()).any(|w| w == needle)
+}
+
+fn find_last(hay: &[u8], needle: &[u8]) -> Option<usize> {
+    hay.windows(needle.len()).rposition(|w| w == needle)
 }

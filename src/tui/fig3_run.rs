@@ -23,10 +23,11 @@ where
     B: Backend + Resize,
     B::Error: std::error::Error + Send + Sync + 'static,
 {
-    terminal.draw(|f| ui::fig3::draw(f, view))?;
+    draw(terminal, view)?;
     for ev in events {
         match &ev {
             Event::Resize(w, h) => {
+                let _screen = terminal::screen_lock();
                 terminal.backend_mut().resize_to(*w, *h);
                 terminal.autoresize()?;
                 terminal.clear()?;
@@ -38,8 +39,19 @@ where
         if view.should_quit {
             break;
         }
-        terminal.draw(|f| ui::fig3::draw(f, view))?;
+        draw(terminal, view)?;
     }
+    Ok(())
+}
+
+/// One frame, holding the screen (see [`terminal::screen_lock`]).
+fn draw<B>(terminal: &mut Terminal<B>, view: &Fig3View) -> anyhow::Result<()>
+where
+    B: Backend,
+    B::Error: std::error::Error + Send + Sync + 'static,
+{
+    let _screen = terminal::screen_lock();
+    terminal.draw(|f| ui::fig3::draw(f, view))?;
     Ok(())
 }
 

@@ -164,6 +164,7 @@ where
     B: Backend,
     B::Error: std::error::Error + Send + Sync + 'static,
 {
+    let _screen = terminal::screen_lock();
     if std::mem::take(&mut app.redraw_all) {
         terminal.clear()?;
     }
