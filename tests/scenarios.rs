@@ -322,7 +322,8 @@ tof = "1.5 d"
         msgs[0]
     );
     assert!(
-        msgs[1].starts_with("test.toml:14:7: leg 2 'syntax': field syntax:"),
+        msgs[1]
+            .starts_with("test.toml:14:7: leg 2 'syntax': field tof: string values must be quoted"),
         "{}",
         msgs[1]
     );
@@ -350,16 +351,23 @@ fn top_level_errors_stop_the_load_with_their_position() {
         let err = Scenario::parse(text, "test.toml").unwrap_err().to_string();
         assert!(err.contains(want), "{text:?}: {err}");
     }
+    // Found when planning, placed in the file by the loaded scenario's spans.
     let loaded = parse("name = \"t\"\nbody = \"pluto\"\n");
-    let err = loaded.scenario.plan().unwrap_err().to_string();
+    let err = loaded.plan().unwrap_err().to_string();
     assert!(
-        err.contains("field body: unknown body 'pluto'; known bodies: jupiter"),
+        err.starts_with("test.toml:2:8: field body: unknown body 'pluto'; known bodies: jupiter"),
         "{err}"
     );
+    // The scenario alone (as edited) has no file to point into.
+    let err = loaded.scenario.plan().unwrap_err().to_string();
+    assert!(err.starts_with("field body: unknown body 'pluto'"), "{err}");
     let loaded =
         parse("name = \"t\"\nbody = { name = \"x\", mu = -1.0, radius = 10.0, j2 = 0.0 }\n");
-    let err = loaded.scenario.plan().unwrap_err().to_string();
-    assert!(err.contains("mu must be finite and positive"), "{err}");
+    let err = loaded.plan().unwrap_err().to_string();
+    assert!(
+        err.starts_with("test.toml:2:27: field body.mu: body 'x': mu must be finite and positive"),
+        "{err}"
+    );
 }
 
 #[test]

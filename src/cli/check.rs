@@ -18,7 +18,7 @@ pub struct Args {
 pub fn run(args: &Args) -> CmdResult {
     let (loaded, _) = load_scenario(&args.scenario).bad_input()?;
     let sc = &loaded.scenario;
-    let plan = sc
+    let plan = loaded
         .plan()
         .map_err(|i| CliError::input(anyhow::anyhow!("{i}")))?;
     let mut s = describe(sc.name.as_str(), &plan);

@@ -37,7 +37,7 @@ pub struct Args {
 pub fn run(args: &Args) -> CmdResult {
     let (loaded, _) = load_scenario(&args.scenario).bad_input()?;
     let sc = &loaded.scenario;
-    let plan = sc
+    let plan = loaded
         .plan()
         .map_err(|i| CliError::input(anyhow::anyhow!("{i}")))?;
     let library = args.models.library();
@@ -202,6 +202,7 @@ fn issue_json(i: &Issue) -> serde_json::Value {
         "leg_name": i.leg.as_ref().map(|l| l.name.clone()),
         "field": i.field,
         "message": i.message,
+        "file": i.location.as_ref().map(|l| l.origin.clone()),
         "line": i.location.as_ref().map(|l| l.line),
         "column": i.location.as_ref().map(|l| l.column),
         "text": i.to_string(),

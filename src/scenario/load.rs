@@ -1,24 +1,18 @@
 //! Reading scenario files: TOML with spans, so that every error names the file, line, column
 //! and field. Each `[[legs]]` table is read on its own, so a bad leg is reported (and kept
-//! verbatim for saving) while the others load.
+//! verbatim for saving) while the others load. The spans of every key and value are kept
+//! ([`SourceMap`]) so that the problems found later, by [`Loaded::plan`], point into the file
+//! too.
 
 use super::format::{BodySpec, LegSpec, MoonSpec, SolverSpec};
+pub use super::source::Location;
+use super::source::{SourceMap, join, leg_path, line_column, split_leg};
 use super::{RejectedLeg, Scenario};
 use serde::Deserialize;
 use std::fmt;
-use std::ops::Range;
 use std::path::Path;
 use toml::Spanned;
 use toml::de::{DeTable, DeValue, ValueDeserializer};
-
-/// A place in a scenario file (1-based line and column).
-#[derive(Clone, Debug, PartialEq)]
-pub struct Location {
-    /// The file path (or another name for the text, such as "<built-in jovian-tour>").
-    pub origin: String,
-    pub line: usize,
-    pub column: usize,
-}
 
 /// Which leg an issue belongs to.
 #[derive(Clone, Debug, PartialEq)]
@@ -33,9 +27,11 @@ pub struct LegRef {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Issue {
     pub leg: Option<LegRef>,
-    /// The field at fault, e.g. `tof`, `departure.moon`, `body` (`-` for the whole table).
+    /// The field at fault, e.g. `tof`, `departure.moon`, `body`, `solver.tolerance_km`,
+    /// `moons[1].period` (`-` for the whole table).
     pub field: String,
     pub message: String,
+    /// Where in the file (None for a scenario that was not read from text, or was edited).
     pub location: Option<Location>,
 }
 
@@ -52,12 +48,22 @@ impl Issue {
             location: None,
         }
     }
+
+    /// An issue of the file's top level (body, solver, moons), without a file location.
+    pub fn top(field: &str, message: impl Into<String>) -> Issue {
+        Issue {
+            leg: None,
+            field: field.to_string(),
+            message: message.into(),
+            location: None,
+        }
+    }
 }
 
 impl fmt::Display for Issue {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if let Some(l) = &self.location {
-            write!(f, "{}:{}:{}: ", l.origin, l.line, l.column)?;
+            write!(f, "{l}: ")?;
         }
         if let Some(leg) = &self.leg {
             if leg.name.is_empty() {
@@ -75,6 +81,9 @@ impl fmt::Display for Issue {
 pub enum LoadError {
     #[error("cannot read scenario {path}: {error}")]
     Read { path: String, error: std::io::Error },
+    /// The bytes are not UTF-8 text; `location` is the first byte that is not.
+    #[error("{location}: cannot read scenario: it is not valid UTF-8 text (byte 0x{byte:02x})")]
+    NotUtf8 { location: Location, byte: u8 },
     /// The file's top level (name, body, solver, moons) is unusable.
     #[error("{}", join_issues(.0))]
     Invalid(Vec<Issue>),
@@ -93,6 +102,32 @@ fn join_issues(issues: &[Issue]) -> String {
 pub struct Loaded {
     pub scenario: Scenario,
     pub issues: Vec<Issue>,
+    /// Where each key of the text was written.
+    pub source: SourceMap,
+}
+
+impl Loaded {
+    /// `issue` with the file position of its field (of its leg, for a leg's issue), or of the
+    /// nearest enclosing table the file gives when the field is not written (a missing tof
+    /// points at its leg's `[[legs]]`); an issue that has a location keeps it. The positions
+    /// are those of the text as loaded: locate the issues of [`Loaded::scenario`] before it is
+    /// edited.
+    pub fn locate(&self, mut issue: Issue) -> Issue {
+        if issue.location.is_none() {
+            // A leg's issue with a scenario-wide setting (a tolerance the leg cannot reach)
+            // points at the setting, when the file gives it.
+            let path = match &issue.leg {
+                Some(_) if issue.field.starts_with("solver.") && self.source.has(&issue.field) => {
+                    issue.field.clone()
+                }
+                Some(l) => leg_path(l.index, &issue.field),
+                None if issue.field == "-" => String::new(),
+                None => issue.field.clone(),
+            };
+            issue.location = Some(self.source.locate(&path));
+        }
+        issue
+    }
 }
 
 /// The top level of a file, without its legs.
@@ -107,74 +142,100 @@ struct Header {
     moons: Vec<MoonSpec>,
 }
 
-/// 1-based line and column of byte `offset` in `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let offset = offset.min(text.len());
-    let before = &text[..offset];
-    let line = before.matches('\n').count() + 1;
-    let start = before.rfind('\n').map_or(0, |i| i + 1);
-    (line, before[start..].chars().count() + 1)
+/// An issue from a TOML or serde error met while reading leg `leg` (None: the top level).
+/// The field is the innermost key whose key or value holds the error's span, relative to the
+/// leg; for a missing field, the table's path and the field the message names.
+fn toml_issue(map: &SourceMap, err: &toml::de::Error, leg: Option<LegRef>) -> Issue {
+    let span = err.span();
+    let message = err.message().trim().to_string();
+    let path = span.as_ref().map_or("", |s| map.path_at(s));
+    let relative = match &leg {
+        Some(l) => match split_leg(path) {
+            Some((k, f)) if k == l.index => f,
+            _ => "",
+        },
+        None => path,
+    };
+    let named = backticked_field(&message);
+    let field = match named {
+        Some(n) if message.contains("missing field") => join(relative, &n),
+        _ if !relative.is_empty() => relative.to_string(),
+        Some(n) => n,
+        None => "-".to_string(),
+    };
+    // Without a span (none is known to come without one), the table being read.
+    let location = match &span {
+        Some(s) => map.location(s.start),
+        None => map.locate(
+            &leg.as_ref()
+                .map_or(String::new(), |l| leg_path(l.index, "-")),
+        ),
+    };
+    Issue {
+        leg,
+        field,
+        message,
+        location: Some(location),
+    }
 }
 
-struct Source<'a> {
-    text: &'a str,
-    origin: &'a str,
-}
-
-impl Source<'_> {
-    fn location(&self, span: Option<Range<usize>>) -> Option<Location> {
-        span.map(|s| {
-            let (line, column) = line_column(self.text, s.start);
-            Location {
-                origin: self.origin.to_string(),
-                line,
-                column,
+/// A syntax error as an issue, and the leg it is in (None: outside the legs). The field is
+/// the key that holds it, else `syntax`; a duplicate key is named, with where it was first
+/// given.
+fn syntax_issue(map: &SourceMap, err: &toml::de::Error) -> (Option<usize>, Issue) {
+    let span = err.span();
+    let at = span.as_ref().map_or("", |s| map.path_at(s));
+    let mut message = err.message().trim().to_string();
+    let mut path = at.to_string();
+    if message == "duplicate key"
+        && let Some(s) = &span
+    {
+        let key = map.text_of(s).trim().trim_matches(['"', '\'']);
+        // The duplicate itself is not kept: `at` is the table that holds it, or (a table
+        // header given twice) the first table itself.
+        let mut table = Some(at);
+        let mut first = join(at, key);
+        while let Some(t) = table {
+            first = join(t, key);
+            if map.has(&first) {
+                break;
             }
-        })
-    }
-
-    /// An issue from a toml error; the field is the key of `table` whose key or value span
-    /// holds the error's span (the table itself when none does).
-    fn issue(&self, err: &toml::de::Error, leg: Option<LegRef>, table: Option<&DeTable>) -> Issue {
-        let span = err.span();
-        let msg = err.message();
-        let named = backticked_field(msg);
-        // A missing field's span is the table's (or empty): only the message names it.
-        let key = if msg.contains("missing field") {
-            None
+            table = super::source::parent(t);
+        }
+        if !map.has(&first) {
+            first = join(at, key);
+        }
+        // A repeated `[table]` header: the parser keeps the second one's span only.
+        let earlier = if map.line_at(s.start).trim_start().starts_with('[') {
+            map.same_line_before(s.start)
         } else {
-            span.as_ref().and_then(|s| {
-                table?.iter().find_map(|(k, v)| {
-                    let inside = |r: Range<usize>| r.start <= s.start && s.end <= r.end;
-                    (inside(k.span()) || inside(v.span())).then(|| k.get_ref().to_string())
-                })
-            })
+            map.key_location(&first)
         };
-        let field = match (key, named) {
-            (Some(k), Some(n)) if k != n && msg.contains("unknown field") => format!("{k}.{n}"),
-            (Some(k), _) => k,
-            (None, Some(n)) => n,
-            (None, None) => "-".to_string(),
+        let here = map.location(s.start);
+        message = match earlier.filter(|l| *l != here) {
+            Some(l) => format!(
+                "duplicate key `{key}`: it is already given at line {}, column {}",
+                l.line, l.column
+            ),
+            None => format!("duplicate key `{key}`"),
         };
-        Issue {
-            leg,
-            field,
-            message: err.message().trim().to_string(),
-            location: self.location(span),
-        }
+        path = first;
     }
-}
-
-/// Where a table whose header ends at `from` ends: at the next line starting with `[`.
-fn table_end(text: &str, from: usize) -> usize {
-    let mut pos = from.min(text.len());
-    while let Some(nl) = text[pos..].find('\n') {
-        pos += nl + 1;
-        if text[pos..].trim_start_matches([' ', '\t']).starts_with('[') {
-            return pos;
-        }
-    }
-    text.len()
+    let (leg, field) = match split_leg(&path) {
+        Some((k, f)) => (Some(k), f.to_string()),
+        None => (None, path),
+    };
+    let issue = Issue {
+        leg: None,
+        field: if field.is_empty() {
+            "syntax".to_string()
+        } else {
+            field
+        },
+        message,
+        location: Some(map.location(span.map_or(0, |s| s.start))),
+    };
+    (leg, issue)
 }
 
 /// The field a serde message names in backticks ("missing field `tof`").
@@ -186,56 +247,64 @@ fn backticked_field(message: &str) -> Option<String> {
 impl Scenario {
     /// Reads a scenario file (see [`Scenario::parse`]).
     pub fn load(path: &Path) -> Result<Loaded, LoadError> {
-        let text = std::fs::read_to_string(path).map_err(|error| LoadError::Read {
+        let bytes = std::fs::read(path).map_err(|error| LoadError::Read {
             path: path.display().to_string(),
             error,
         })?;
-        Scenario::parse(&text, &path.display().to_string())
+        Scenario::parse_bytes(&bytes, &path.display().to_string())
+    }
+
+    /// Parses scenario bytes, which must be UTF-8 text (see [`Scenario::parse`]).
+    pub fn parse_bytes(bytes: &[u8], origin: &str) -> Result<Loaded, LoadError> {
+        match std::str::from_utf8(bytes) {
+            Ok(text) => Scenario::parse(text, origin),
+            Err(e) => {
+                // The bytes before the first bad one are valid UTF-8, by definition.
+                let prefix = std::str::from_utf8(&bytes[..e.valid_up_to()]).unwrap_or_default();
+                let (line, column) = line_column(prefix, prefix.len());
+                Err(LoadError::NotUtf8 {
+                    location: Location {
+                        origin: origin.to_string(),
+                        line,
+                        column,
+                    },
+                    byte: bytes.get(e.valid_up_to()).copied().unwrap_or_default(),
+                })
+            }
+        }
     }
 
     /// Parses scenario text; `origin` names it in error locations. The top level must be
     /// valid; each leg that is not is reported in [`Loaded::issues`] and kept verbatim in
     /// [`Scenario::rejected`], and the other legs load.
     pub fn parse(text: &str, origin: &str) -> Result<Loaded, LoadError> {
-        let src = Source { text, origin };
         let (doc, syntax) = DeTable::parse_recoverable(text);
-        let doc_span = doc.span();
+        let source = SourceMap::new(text, origin, doc.get_ref());
+        // The whole text is the top-level table's span (the parser gives it none), so that a
+        // missing top-level field is at no key's place.
+        let doc_span = 0..text.len();
         let mut root = doc.into_inner();
         let legs_value = root.remove("legs");
-        // An array-of-tables item's span is its `[[legs]]` header; the leg runs to the next
-        // line that starts a table.
-        let leg_spans: Vec<Range<usize>> = match legs_value.as_ref().map(|v| v.get_ref()) {
-            Some(DeValue::Array(a)) => a
-                .iter()
-                .map(|v| v.span().start..table_end(text, v.span().end))
-                .collect(),
-            _ => Vec::new(),
+        let leg_count = match legs_value.as_ref().map(|v| v.get_ref()) {
+            Some(DeValue::Array(a)) => a.len(),
+            _ => 0,
         };
         // Syntax errors inside a leg reject that leg; anywhere else they reject the file.
-        let mut leg_syntax: Vec<Vec<Issue>> = vec![Vec::new(); leg_spans.len()];
+        let mut leg_syntax: Vec<Vec<Issue>> = vec![Vec::new(); leg_count];
         let mut fatal = Vec::new();
         for err in &syntax {
-            let at = err.span().map(|s| s.start);
-            let leg = at.and_then(|p| leg_spans.iter().position(|s| s.start <= p && p < s.end));
-            let issue = Issue {
-                field: "syntax".into(),
-                ..src.issue(err, None, None)
-            };
-            match leg {
-                Some(k) => leg_syntax[k].push(issue),
-                None => fatal.push(issue),
+            match syntax_issue(&source, err) {
+                (Some(k), issue) if k < leg_count => leg_syntax[k].push(issue),
+                (_, issue) => fatal.push(issue),
             }
         }
         if !fatal.is_empty() {
             return Err(LoadError::Invalid(fatal));
         }
 
-        let header_table = root.clone();
-        let header = Header::deserialize(toml::de::Deserializer::from(Spanned::new(
-            doc_span.clone(),
-            root,
-        )))
-        .map_err(|e| LoadError::Invalid(vec![src.issue(&e, None, Some(&header_table))]))?;
+        let header =
+            Header::deserialize(toml::de::Deserializer::from(Spanned::new(doc_span, root)))
+                .map_err(|e| LoadError::Invalid(vec![toml_issue(&source, &e, None)]))?;
 
         let mut scenario = Scenario {
             name: header.name,
@@ -252,31 +321,22 @@ impl Scenario {
                 DeValue::Array(a) => a.into_iter().collect::<Vec<_>>(),
                 _ => {
                     return Err(LoadError::Invalid(vec![Issue {
-                        leg: None,
-                        field: "legs".into(),
-                        message: "must be an array of tables ([[legs]])".into(),
-                        location: src.location(Some(leg_spans_or(&doc_span))),
+                        location: Some(source.locate("legs")),
+                        ..Issue::top("legs", "must be an array of tables ([[legs]])")
                     }]));
                 }
             },
         };
         for (index, (item, syntax)) in items.into_iter().zip(leg_syntax).enumerate() {
-            let table = match item.get_ref() {
-                DeValue::Table(t) => Some(t.clone()),
-                _ => None,
-            };
-            let name = table
-                .as_ref()
-                .and_then(|t| t.get("name"))
-                .and_then(|v| match v.get_ref() {
+            let name = match item.get_ref() {
+                DeValue::Table(t) => t.get("name").and_then(|v| match v.get_ref() {
                     DeValue::String(s) => Some(s.to_string()),
                     _ => None,
-                })
-                .unwrap_or_default();
-            let leg_ref = LegRef {
-                index,
-                name: name.clone(),
-            };
+                }),
+                _ => None,
+            }
+            .unwrap_or_default();
+            let leg_ref = LegRef { index, name };
             let raw =
                 toml::Table::deserialize(ValueDeserializer::from(item.clone())).unwrap_or_default();
             if let Some(first) = syntax.into_iter().next() {
@@ -291,31 +351,23 @@ impl Scenario {
             match LegSpec::deserialize(ValueDeserializer::from(item)) {
                 Ok(leg) => scenario.legs.push(leg),
                 Err(e) => {
-                    let issue = src.issue(&e, Some(leg_ref), table.as_ref());
+                    let issue = toml_issue(&source, &e, Some(leg_ref));
                     issues.push(issue.clone());
                     scenario.rejected.push(RejectedLeg { index, raw, issue });
                 }
             }
         }
-        Ok(Loaded { scenario, issues })
+        Ok(Loaded {
+            scenario,
+            issues,
+            source,
+        })
     }
-}
-
-fn leg_spans_or(doc: &Range<usize>) -> Range<usize> {
-    doc.start..doc.start + 1
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn line_and_column_are_one_based() {
-        let t = "a = 1\nbb = 2\n";
-        assert_eq!(line_column(t, 0), (1, 1));
-        assert_eq!(line_column(t, 6), (2, 1));
-        assert_eq!(line_column(t, 9), (2, 4));
-    }
 
     #[test]
     fn backticks_name_the_field() {
@@ -324,5 +376,16 @@ mod tests {
             Some("tof")
         );
         assert_eq!(backticked_field("invalid type"), None);
+    }
+
+    #[test]
+    fn bytes_that_are_not_utf8_are_located() {
+        let e = Scenario::parse_bytes(b"name = \"t\"\nbody = \"\xffx\"\n", "t.toml").unwrap_err();
+        assert!(
+            e.to_string()
+                .starts_with("t.toml:2:9: cannot read scenario: it is not valid UTF-8"),
+            "{e}"
+        );
+        assert!(matches!(e, LoadError::NotUtf8 { byte: 0xff, .. }));
     }
 }

@@ -4,7 +4,8 @@
 //! - [`format`]: what a file holds (serde types); [`duration`]: "3.5 d"-style times;
 //! - [`moons`]: the built-in moons (circular orbits) usable as endpoints;
 //! - [`load`]: parsing with file, line, column and field in every error; a bad leg is
-//!   reported and kept, the others load;
+//!   reported and kept, the others load; [`source`]: where each key was written, so that
+//!   the problems found after parsing point into the file too;
 //! - [`save`]: TOML output and the atomic save (temporary file, then rename);
 //! - [`plan`]: from a file's legs to solvable [`crate::solve::Leg`]s (positions, epochs,
 //!   revolution counts and branches), each physical error naming its leg and field;
@@ -22,6 +23,7 @@ pub mod moons;
 pub mod plan;
 pub mod save;
 pub mod shipped;
+pub mod source;
 pub mod tour;
 
 pub use duration::{Duration, DurationError};
@@ -29,9 +31,10 @@ pub use edit::EditError;
 pub use format::{
     BodySpec, BranchChoice, Endpoint, FormatError, LegSpec, MethodName, MoonSpec, Revs, SolverSpec,
 };
-pub use load::{Issue, LegRef, LoadError, Loaded, Location};
+pub use load::{Issue, LegRef, LoadError, Loaded};
 pub use plan::PlannedLeg;
 pub use save::SaveError;
+pub use source::{Location, SourceMap};
 pub use tour::{LegResult, VariantResult, solve_leg};
 
 /// A scenario: a central body, solver defaults, moon overrides and legs, in file order.

@@ -12,13 +12,15 @@
 //!   (r0 x v)_z) when the departure has a velocity, else prograde;
 //! - the transfer-plane normal (used only for 180/360-degree legs) is `normal` when given,
 //!   else the departure orbit's r0 x v.
+//!
+//! [`Loaded::plan`] places each issue in the file.
 
 use super::Scenario;
 use super::format::{BodySpec, BranchChoice, ElementsSpec, Endpoint, LegSpec, Revs};
-use super::load::Issue;
+use super::load::{Issue, Loaded};
 use super::moons::{Moon, builtin_moons};
 use crate::Vector3;
-use crate::body::Body;
+use crate::body::{Body, BodyError};
 use crate::dynamics::PropagationOptions;
 use crate::kepler::elements::{Elements, from_rp_ra, mean_to_true_anomaly, state_from_elements};
 use crate::kepler::{Branch, Direction, min_tof_s};
@@ -75,30 +77,46 @@ impl Plan {
     }
 }
 
-fn top_issue(field: &str, message: String) -> Issue {
-    Issue {
-        leg: None,
-        field: field.to_string(),
-        message,
-        location: None,
+impl Loaded {
+    /// [`Scenario::plan`] of the scenario as loaded, with the file position of every issue.
+    pub fn plan(&self) -> Result<Plan, Issue> {
+        let mut plan = self.scenario.plan().map_err(|i| self.locate(i))?;
+        for leg in &mut plan.legs {
+            if let Err(i) = leg {
+                *i = self.locate(i.clone());
+            }
+        }
+        Ok(plan)
     }
 }
 
 impl Scenario {
     /// The central body of the scenario.
     pub fn resolve_body(&self) -> Result<Body, Issue> {
-        match &self.body {
+        let body = match &self.body {
             BodySpec::Named(n) => Body::builtin(n),
             BodySpec::Custom(c) => Body::custom(&c.name, c.mu, c.radius, c.j2),
-        }
-        .map_err(|e| top_issue("body", e.to_string()))
+        };
+        body.map_err(|e| {
+            let field = match &e {
+                BodyError::Invalid { field, .. } => format!("body.{field}"),
+                BodyError::Unknown { .. } => "body".to_string(),
+            };
+            Issue::top(&field, e.to_string())
+        })
     }
 
     /// The body's catalogue moons with this scenario's overrides and additions.
     pub fn resolve_moons(&self, body: &Body) -> Result<Vec<Moon>, Issue> {
         let mut moons = builtin_moons(&body.name);
-        for spec in &self.moons {
-            let field = |f: &str| format!("moons '{}'.{f}", spec.name);
+        for (k, spec) in self.moons.iter().enumerate() {
+            let field = |f: &str| format!("moons[{k}].{f}");
+            let fail = |f: &str, why: String| {
+                Err(Issue::top(
+                    &field(f),
+                    format!("moon '{}': {why}", spec.name),
+                ))
+            };
             let existing = moons
                 .iter()
                 .position(|m| m.name.eq_ignore_ascii_case(&spec.name));
@@ -106,7 +124,7 @@ impl Scenario {
                 Some(k) => moons[k].clone(),
                 None => {
                     let (Some(r), Some(p)) = (spec.radius_km, &spec.period) else {
-                        return Err(top_issue(
+                        return Err(Issue::top(
                             &field("radius_km"),
                             format!(
                                 "'{}' is not a built-in moon of {}, so it needs radius_km and period",
@@ -141,19 +159,19 @@ impl Scenario {
                 m.phase_rad = ph.to_radians();
             }
             if !(m.radius_km.is_finite() && m.radius_km > body.radius_km) {
-                return Err(top_issue(
-                    &field("radius_km"),
+                return fail(
+                    "radius_km",
                     format!(
                         "must be finite and above the body's radius {} km, got {}",
                         body.radius_km, m.radius_km
                     ),
-                ));
+                );
             }
             if !(m.period_s.is_finite() && m.period_s > 0.0) {
-                return Err(top_issue(
-                    &field("period"),
+                return fail(
+                    "period",
                     format!("must be finite and > 0 s, got {}", m.period_s),
-                ));
+                );
             }
             for (f, v) in [
                 ("inclination_deg", m.inclination_rad),
@@ -161,7 +179,7 @@ impl Scenario {
                 ("phase_deg", m.phase_rad),
             ] {
                 if !v.is_finite() {
-                    return Err(top_issue(&field(f), format!("must be finite, got {v}")));
+                    return fail(f, format!("must be finite, got {v}"));
                 }
             }
             match existing {
@@ -177,7 +195,7 @@ impl Scenario {
         let mut opts = SolveOptions::default();
         if let Some(t) = self.solver.tolerance_km {
             if !(t.is_finite() && t > 0.0) {
-                return Err(top_issue(
+                return Err(Issue::top(
                     "solver.tolerance_km",
                     format!("must be finite and > 0 km, got {t}"),
                 ));
@@ -186,16 +204,16 @@ impl Scenario {
         }
         if let Some(n) = self.solver.max_iterations {
             if n == 0 {
-                return Err(top_issue(
+                return Err(Issue::top(
                     "solver.max_iterations",
-                    "must be at least 1, got 0".into(),
+                    "must be at least 1, got 0",
                 ));
             }
             opts.max_iterations = Some(n);
         }
         if let Some(t) = self.solver.propagation_tolerance {
             if !(t.is_finite() && t > 0.0 && t < 1.0) {
-                return Err(top_issue(
+                return Err(Issue::top(
                     "solver.propagation_tolerance",
                     format!("must be in (0, 1), got {t}"),
                 ));
@@ -346,6 +364,14 @@ impl LegContext<'_> {
 
     fn previous(&self, field: &str) -> Result<&PlannedLeg, Issue> {
         match self.previous {
+            // The first leg that loaded is not the file's first when those before it did not.
+            None if self.file_index > 0 => Err(self.issue(
+                field,
+                format!(
+                    "the previous leg (leg {}) could not be read",
+                    self.file_index
+                ),
+            )),
             None => Err(self.issue(field, "the first leg has no previous leg")),
             Some((_, fi)) if fi + 1 != self.file_index => Err(self.issue(
                 field,
@@ -513,11 +539,13 @@ impl LegContext<'_> {
             LegError::Infeasible { .. } => "revs",
             LegError::DegeneratePlane { .. } => "normal",
         };
+        // The solver's text names its own field ("field rf: ..."): the issue names the
+        // scenario's instead.
         let message = e.to_string();
         let message = message
-            .strip_prefix(&format!("field {field}: "))
-            .map(str::to_string)
-            .unwrap_or(message);
+            .strip_prefix("field ")
+            .and_then(|m| m.split_once(": "))
+            .map_or_else(|| message.clone(), |(_, m)| m.to_string());
         self.issue(field, message)
     }
 
@@ -558,16 +586,15 @@ impl LegContext<'_> {
                         format!("must be three finite numbers (km), got {position:?}"),
                     ));
                 }
-                let v = velocity.map(Vector3::from);
-                if let Some(v) = &v
+                if let Some(v) = velocity
                     && !v.iter().all(|c| c.is_finite())
                 {
                     return Err(self.issue(
                         &format!("{field}.velocity"),
-                        format!("must be three finite numbers (km/s), got {velocity:?}"),
+                        format!("must be three finite numbers (km/s), got {v:?}"),
                     ));
                 }
-                (r, v)
+                (r, velocity.map(Vector3::from))
             }
             Endpoint::Elements(el) => {
                 let (r, v) = self.elements_state(el, field)?;
