@@ -232,3 +232,59 @@ fn paths_and_user_scenarios_follow_j2lambert_home() {
         text(&out)
     );
 }
+
+#[test]
+fn check_refuses_what_run_would_fail_on_and_run_fails_the_same_way() {
+    let home = tempfile::tempdir().unwrap();
+    let good = "name = \"t\"\nbody = \"earth\"\n[solver]\nSETTING\n\n[[legs]]\nname = \"l\"\n\
+                departure = { a = 6778.0, e = 0.0005, i = 51.6, nu = 0.0 }\n\
+                arrival = { a = 7378.0, e = 0.0, i = 51.6, nu = 170.0 }\ntof = \"50 min\"\n";
+    // Settings out of range: the top level is unusable (exit 2), the same text from both.
+    for (setting, want) in [
+        (
+            "propagation_tolerance = 1e-300",
+            "t.toml:4:25: field solver.propagation_tolerance: must be in [1e-15, 1e-6], got 1e-300",
+        ),
+        (
+            "tolerance_km = 1e-300",
+            "t.toml:4:16: field solver.tolerance_km: must be in [1e-6, 1000] km, got 1e-300",
+        ),
+        (
+            "max_iterations = 100000000000",
+            "t.toml:4:18: field solver.max_iterations: must be in [1, 1000000], got 100000000000",
+        ),
+    ] {
+        let path = home.path().join("t.toml");
+        std::fs::write(&path, good.replace("SETTING", setting)).unwrap();
+        for cmd in ["check", "run"] {
+            // The run stops before solving: no method or model matters.
+            let out = j2l(home.path(), &[cmd, path.to_str().unwrap()]);
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(
+                out.status.code(),
+                Some(2),
+                "{cmd} {setting}: {}",
+                text(&out)
+            );
+            assert!(err.contains(want), "{cmd} {setting}: {err}");
+        }
+    }
+    // A leg whose Keplerian problem has no solution: a leg problem (exit 1) in both.
+    let path = home.path().join("t.toml");
+    std::fs::write(
+        &path,
+        good.replace("SETTING", "").replace("\"50 min\"", "1e-300"),
+    )
+    .unwrap();
+    for cmd in ["check", "run"] {
+        let out = j2l(home.path(), &[cmd, path.to_str().unwrap()]);
+        assert_eq!(out.status.code(), Some(1), "{cmd}: {}", text(&out));
+        assert!(
+            text(&out).contains(
+                "t.toml:10:7: leg 1 'l': field tof: the Keplerian Lambert problem of this leg"
+            ),
+            "{cmd}: {}",
+            text(&out)
+        );
+    }
+}

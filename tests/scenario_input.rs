@@ -251,6 +251,13 @@ fn cases() -> Vec<Case> {
             "body.radius",
             "radius must be finite and positive",
         ),
+        case(
+            custom("mu = 1e8, radius = 7e4, j2 = 0.9"),
+            "0.9",
+            "",
+            "body.j2",
+            "must be at most 0.5",
+        ),
         top(
             &moon("name = \"Dione\"\nperiod = \"2.7 d\""),
             "[[moons]]",
@@ -270,10 +277,50 @@ fn cases() -> Vec<Case> {
             "must be finite and > 0 s, got -1",
         ),
         top(
+            &moon("name = \"Io\"\nperiod = \"30 d\""),
+            "\"30 d\"",
+            "moons[0].period",
+            "the period 2592000 s must be within a factor 2 of a circular orbit's",
+        ),
+        top(
             &moon("name = \"Io\"\nphase_deg = nan"),
             "nan",
             "moons[0].phase_deg",
             "must be finite, got NaN",
+        ),
+        top(
+            &format!(
+                "{}\n{}",
+                moon("name = \"Io\"\nphase_deg = 1.0"),
+                moon("name = \"io\"")
+            ),
+            "name = |\"io\"",
+            "moons[1].name",
+            "moon 'io': given again (first in moons[0]); merge the two tables",
+        ),
+        top(
+            &solver("tolerance_km = 0.0"),
+            "0.0",
+            "solver.tolerance_km",
+            "must be in [1e-6, 1000] km, got 0",
+        ),
+        top(
+            &solver("max_iterations = 0"),
+            "0",
+            "solver.max_iterations",
+            "must be in [1, 1000000], got 0",
+        ),
+        top(
+            &solver("max_iterations = 10000000"),
+            "10000000",
+            "solver.max_iterations",
+            "must be in [1, 1000000], got 10000000",
+        ),
+        top(
+            &solver("propagation_tolerance = 1e-300"),
+            "1e-300",
+            "solver.propagation_tolerance",
+            "must be in [1e-15, 1e-6], got 1e-300",
         ),
         // ---- a leg, as read
         leg("tfo = \"1 d\"", "tfo", "tfo", "unknown field `tfo`"),
@@ -413,6 +460,24 @@ fn cases() -> Vec<Case> {
         ),
         // ---- a leg, as planned
         leg(
+            "tof = 1\ndepart_epoch = inf",
+            "inf",
+            "depart_epoch",
+            "got inf s",
+        ),
+        leg(
+            "tof = 1\ndepart_epoch = 2e10",
+            "2e10",
+            "depart_epoch",
+            "must be finite and within ±1e10 s",
+        ),
+        leg(
+            "tof = 2e10",
+            "2e10",
+            "tof",
+            "the arrival epoch must be finite and within ±1e10 s",
+        ),
+        leg(
             "tof = 1\narrive_epoch = 2",
             "tof = |1",
             "tof",
@@ -430,6 +495,12 @@ fn cases() -> Vec<Case> {
             "50",
             "arrive_epoch",
             "the time of flight must be finite and > 0 s, got -50 s",
+        ),
+        leg(
+            "tof = 1e-300",
+            "1e-300",
+            "tof",
+            "the Keplerian Lambert problem of this leg (N = 0, single) has no solution",
         ),
         leg_alone(
             "departure = \"previous\"\narrival = { moon = \"Europa\" }\ntof = 1",
@@ -595,6 +666,16 @@ fn cases() -> Vec<Case> {
             "21",
             "max_revs",
             "must be at most 20, got 21",
+        ),
+        case(
+            format!(
+                "{HEAD}[solver]\ntolerance_km = 1e-6\n\n[[legs]]\nname = \"a\"\n\
+                 departure = {{ position = [1e8, 0.0, 0.0] }}\narrival = {{ position = [0.0, 1.1e8, 0.0] }}\ntof = \"100 d\"\n"
+            ),
+            "1e-6",
+            "leg 1 'a'",
+            "solver.tolerance_km",
+            "1e-6 km is below what a solution of this leg (N = 0, single) can be verified to",
         ),
     ]
 }

@@ -13,7 +13,11 @@
 //! - the transfer-plane normal (used only for 180/360-degree legs) is `normal` when given,
 //!   else the departure orbit's r0 x v.
 //!
-//! [`Loaded::plan`] places each issue in the file.
+//! Planning also refuses what would fail in every method for a reason known before solving,
+//! so that what `check` accepts does not fail in `run` for it: settings outside the ranges
+//! below, a leg whose Keplerian Lambert problem has no solution to start from, a tolerance at
+//! or below the verification's error floor on a leg. [`Loaded::plan`] places each issue in
+//! the file.
 
 use super::Scenario;
 use super::format::{BodySpec, BranchChoice, ElementsSpec, Endpoint, LegSpec, Revs};
@@ -23,12 +27,34 @@ use crate::Vector3;
 use crate::body::{Body, BodyError};
 use crate::dynamics::PropagationOptions;
 use crate::kepler::elements::{Elements, from_rp_ra, mean_to_true_anomaly, state_from_elements};
-use crate::kepler::{Branch, Direction, min_tof_s};
+use crate::kepler::{Branch, Direction, LambertError, min_tof_s};
 use crate::solve::MAX_REVS;
+use crate::solve::verify::error_floor_km;
 use crate::solve::{Leg, LegError, Method, SolveOptions};
 
 /// Upper bound of `revs = "all"` when `max_revs` is not given.
 pub const DEFAULT_MAX_REVS: u32 = 10;
+
+/// `solver.tolerance_km`, km: from 1 mm (below it the verification's own error bound is larger
+/// on all but the smallest orbits; each leg is also checked against its own bound) to 1000 km
+/// (beyond, a "converged" arc is no transfer to the target).
+pub const TOLERANCE_KM_RANGE: (f64, f64) = (1e-6, 1e3);
+/// `solver.propagation_tolerance`: the tolerances the solvers' iterations are tested at, from
+/// the tightest useful one in double precision (below it rounding sets the error and steps
+/// collapse) to the loosest whose sensitivities still lead the iterations to the solution.
+pub const PROPAGATION_TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-6);
+/// Most `solver.max_iterations`: a cap far above any method's own (sn 2000, hl 10000) that
+/// still ends a leg that does not converge in minutes.
+pub const MAX_ITERATIONS_LIMIT: usize = 1_000_000;
+/// Largest J2 of a custom body: that of all its mass on the rim of its equator, the most
+/// oblate distribution within the reference radius.
+pub const MAX_J2: f64 = 0.5;
+/// Largest |epoch|, s (about 317 years): up to it the rounding of a moon's phase (rate times
+/// epoch) moves it by a few cm at most (Io: 2e-5 km), and by more and more beyond.
+pub const MAX_EPOCH_S: f64 = 1e10;
+/// A moon's period must be within this factor of the circular two-body period at its radius:
+/// its positions and velocities are a circular orbit's.
+pub const MOON_PERIOD_FACTOR: f64 = 2.0;
 
 /// A leg ready to solve: one [`Leg`] per revolution count and branch.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,6 +116,23 @@ impl Loaded {
     }
 }
 
+/// `x` as a range check's message: "must be in [lo, hi] unit, got x".
+fn out_of_range(lo: f64, hi: f64, unit: &str, x: f64) -> String {
+    format!(
+        "must be in [{}, {}]{unit}, got {}",
+        num(lo),
+        num(hi),
+        num(x)
+    )
+}
+
+/// A number as short as it can be read back: 1e300 rather than 301 digits, 5 rather than 5.0.
+fn num(x: f64) -> String {
+    let s = format!("{x:?}");
+    s.strip_suffix(".0")
+        .map_or_else(|| s.clone(), str::to_string)
+}
+
 impl Scenario {
     /// The central body of the scenario.
     pub fn resolve_body(&self) -> Result<Body, Issue> {
@@ -97,13 +140,24 @@ impl Scenario {
             BodySpec::Named(n) => Body::builtin(n),
             BodySpec::Custom(c) => Body::custom(&c.name, c.mu, c.radius, c.j2),
         };
-        body.map_err(|e| {
+        let body = body.map_err(|e| {
             let field = match &e {
                 BodyError::Invalid { field, .. } => format!("body.{field}"),
                 BodyError::Unknown { .. } => "body".to_string(),
             };
             Issue::top(&field, e.to_string())
-        })
+        })?;
+        if body.j2 > MAX_J2 {
+            return Err(Issue::top(
+                "body.j2",
+                format!(
+                    "must be at most {MAX_J2} (all the mass on the equator's rim, the most oblate \
+                     body within its radius), got {}",
+                    body.j2
+                ),
+            ));
+        }
+        Ok(body)
     }
 
     /// The body's catalogue moons with this scenario's overrides and additions.
@@ -117,6 +171,16 @@ impl Scenario {
                     format!("moon '{}': {why}", spec.name),
                 ))
             };
+            // A second table for a moon would silently override the first.
+            if let Some(j) = self.moons[..k]
+                .iter()
+                .position(|o| o.name.trim().eq_ignore_ascii_case(spec.name.trim()))
+            {
+                return fail(
+                    "name",
+                    format!("given again (first in moons[{j}]); merge the two tables"),
+                );
+            }
             let existing = moons
                 .iter()
                 .position(|m| m.name.eq_ignore_ascii_case(&spec.name));
@@ -173,6 +237,27 @@ impl Scenario {
                     format!("must be finite and > 0 s, got {}", m.period_s),
                 );
             }
+            let circular = body.period_s(m.radius_km);
+            let ratio = m.period_s / circular;
+            if !(1.0 / MOON_PERIOD_FACTOR..=MOON_PERIOD_FACTOR).contains(&ratio) {
+                // Blame the value the table gives (a radius override can make the catalogue
+                // period wrong).
+                let f = if spec.period.is_some() || spec.radius_km.is_none() {
+                    "period"
+                } else {
+                    "radius_km"
+                };
+                return fail(
+                    f,
+                    format!(
+                        "the period {} s must be within a factor {MOON_PERIOD_FACTOR} of a \
+                         circular orbit's at its radius {} km ({} s), the orbit it moves on",
+                        num(m.period_s),
+                        num(m.radius_km),
+                        num(circular.round())
+                    ),
+                );
+            }
             for (f, v) in [
                 ("inclination_deg", m.inclination_rad),
                 ("raan_deg", m.raan_rad),
@@ -194,28 +279,30 @@ impl Scenario {
     pub fn solve_options(&self) -> Result<SolveOptions, Issue> {
         let mut opts = SolveOptions::default();
         if let Some(t) = self.solver.tolerance_km {
-            if !(t.is_finite() && t > 0.0) {
+            let (lo, hi) = TOLERANCE_KM_RANGE;
+            if !(lo..=hi).contains(&t) {
                 return Err(Issue::top(
                     "solver.tolerance_km",
-                    format!("must be finite and > 0 km, got {t}"),
+                    out_of_range(lo, hi, " km", t),
                 ));
             }
             opts.tol_km = t;
         }
         if let Some(n) = self.solver.max_iterations {
-            if n == 0 {
+            if !(1..=MAX_ITERATIONS_LIMIT).contains(&n) {
                 return Err(Issue::top(
                     "solver.max_iterations",
-                    "must be at least 1, got 0",
+                    format!("must be in [1, {MAX_ITERATIONS_LIMIT}], got {n}"),
                 ));
             }
             opts.max_iterations = Some(n);
         }
         if let Some(t) = self.solver.propagation_tolerance {
-            if !(t.is_finite() && t > 0.0 && t < 1.0) {
+            let (lo, hi) = PROPAGATION_TOLERANCE_RANGE;
+            if !(lo..=hi).contains(&t) {
                 return Err(Issue::top(
                     "solver.propagation_tolerance",
-                    format!("must be in (0, 1), got {t}"),
+                    out_of_range(lo, hi, "", t),
                 ));
             }
             opts.propagation = PropagationOptions {
@@ -239,6 +326,7 @@ impl Scenario {
             let ctx = LegContext {
                 body: &body,
                 moons: &moons,
+                tol_km: options.tol_km,
                 spec,
                 index: k,
                 file_index: self.file_index(k),
@@ -270,11 +358,8 @@ impl Scenario {
             let fi = self.file_index(k);
             let issue = |field: &str, m: String| Issue::leg(fi, &spec.name, field, m);
             let depart = match &spec.depart_epoch {
-                Some(d) if d.seconds.is_finite() => Ok(d.seconds),
-                Some(d) => Err(issue(
-                    "depart_epoch",
-                    format!("must be finite, got {}", d.seconds),
-                )),
+                Some(d) if d.seconds.abs() <= MAX_EPOCH_S => Ok(d.seconds),
+                Some(d) => Err(issue("depart_epoch", epoch_range(d.seconds))),
                 None if fi == 0 => Ok(0.0),
                 None if k > 0 && self.file_index(k - 1) + 1 == fi => match &out[k - 1] {
                     Ok((d, t)) => Ok(d + t),
@@ -316,7 +401,22 @@ impl Scenario {
                     };
                     return Err(issue(
                         field,
-                        format!("the time of flight must be finite and > 0 s, got {tof} s"),
+                        format!(
+                            "the time of flight must be finite and > 0 s, got {} s",
+                            num(tof)
+                        ),
+                    ));
+                }
+                let arrive = d + tof;
+                if arrive.abs() > MAX_EPOCH_S {
+                    let field = if spec.arrive_epoch.is_some() {
+                        "arrive_epoch"
+                    } else {
+                        "tof"
+                    };
+                    return Err(issue(
+                        field,
+                        format!("the arrival epoch {}", epoch_range(arrive)),
                     ));
                 }
                 Ok((d, tof))
@@ -342,9 +442,20 @@ impl Scenario {
     }
 }
 
+/// Why epoch `t` (s) is refused.
+fn epoch_range(t: f64) -> String {
+    format!(
+        "must be finite and within ±{MAX_EPOCH_S:e} s (about 317 years) of the scenario epoch, \
+         where the moons' positions keep their precision, got {} s",
+        num(t)
+    )
+}
+
 struct LegContext<'a> {
     body: &'a Body,
     moons: &'a [Moon],
+    /// The scenario's convergence tolerance, km.
+    tol_km: f64,
     spec: &'a LegSpec,
     index: usize,
     file_index: usize,
@@ -509,6 +620,7 @@ impl LegContext<'_> {
                 }
             }
         }
+        self.solvable(&variants)?;
         Ok(PlannedLeg {
             index: self.index,
             name: spec.name.clone(),
@@ -525,6 +637,54 @@ impl LegContext<'_> {
             variants,
             infeasible,
         })
+    }
+
+    /// Ok when at least one variant can be solved (as `run` counts a leg solved when one of
+    /// its variants is), else the first variant's reason: no Keplerian solution to start
+    /// from, or a tolerance below the verification's own error bound on the leg, which every
+    /// method would fail on.
+    fn solvable(&self, variants: &[Leg]) -> Result<(), Issue> {
+        let mut first = None;
+        for leg in variants {
+            match self.solvable_variant(leg) {
+                Ok(()) => return Ok(()),
+                Err(i) => {
+                    first.get_or_insert(i);
+                }
+            }
+        }
+        first.map_or(Ok(()), Err)
+    }
+
+    fn solvable_variant(&self, leg: &Leg) -> Result<(), Issue> {
+        leg.lambert_to(&leg.rf).map_err(|e| match e {
+            LambertError::NoConvergence { .. } => self.issue(
+                "tof",
+                format!(
+                    "the Keplerian Lambert problem of this leg (N = {}, {}) has no solution for \
+                     the solvers to start from: {e}",
+                    leg.revs, leg.branch
+                ),
+            ),
+            other => self.leg_error(leg.lambert_error(other)),
+        })?;
+        // Every verification's error bound is at least this floor (whatever the arc), so
+        // that a tolerance at or below it fails in every method.
+        let floor = error_floor_km(leg);
+        if self.tol_km <= floor {
+            return Err(self.issue(
+                "solver.tolerance_km",
+                format!(
+                    "{} km is below what a solution of this leg (N = {}, {}) can be verified to: \
+                     the verification's own error bound is at least {floor:.2e} km on it; give \
+                     a larger tolerance",
+                    num(self.tol_km),
+                    leg.revs,
+                    leg.branch
+                ),
+            ));
+        }
+        Ok(())
     }
 
     /// A [`LegError`] with the scenario's field names.

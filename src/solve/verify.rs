@@ -165,6 +165,14 @@ pub fn error_bound_km(
     SUNDMAN_ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * scale
 }
 
+/// The smallest [`error_bound_km`] of any verification over `leg`: at the tightest tolerance,
+/// on an arc that rises no higher than its ends and dives no deeper (scale factors at their
+/// minimum). A tolerance at or below it is one no solution of the leg can be verified to.
+pub fn error_floor_km(leg: &Leg) -> f64 {
+    let ends = leg.r0.norm().max(leg.rf.norm());
+    SUNDMAN_ERROR_GAIN * TIGHTEST_REL_TOL * ends * (leg.revs as f64 + 1.0)
+}
+
 /// Propagates `v0` accurately over `leg` and classifies the arc.
 pub fn verify(
     leg: &Leg,
