@@ -11,8 +11,9 @@ use crate::solve::{Method, SolutionReport};
 pub enum VariantReport<'a> {
     Solved {
         revs: u32,
+        // Boxed: a report is much larger than the failed variant.
         #[serde(flatten)]
-        solution: SolutionReport<'a>,
+        solution: Box<SolutionReport<'a>>,
         dv_departure_km_s: Option<f64>,
         dv_arrival_km_s: Option<f64>,
         dv_total_km_s: Option<f64>,
@@ -29,7 +30,7 @@ impl<'a> From<&'a VariantResult> for VariantReport<'a> {
         match &v.solution {
             Ok(s) => VariantReport::Solved {
                 revs: v.leg.revs,
-                solution: SolutionReport::from(s),
+                solution: Box::new(SolutionReport::from(s)),
                 dv_departure_km_s: v.dv_departure_km_s,
                 dv_arrival_km_s: v.dv_arrival_km_s,
                 dv_total_km_s: v.dv_total_km_s,
