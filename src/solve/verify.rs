@@ -169,8 +169,8 @@ pub fn error_bound_km(
 /// on an arc that rises no higher than its ends and dives no deeper (scale factors at their
 /// minimum). A tolerance at or below it is one no solution of the leg can be verified to.
 pub fn error_floor_km(leg: &Leg) -> f64 {
-    let ends = leg.r0.norm().max(leg.rf.norm());
-    SUNDMAN_ERROR_GAIN * TIGHTEST_REL_TOL * ends * (leg.revs as f64 + 1.0)
+    // Without an orbit the scale is max(|r0|, |rf|) x (N + 1), its depth factor 1.
+    SUNDMAN_ERROR_GAIN * TIGHTEST_REL_TOL * error_scale_km(leg, None, None)
 }
 
 /// Propagates `v0` accurately over `leg` and classifies the arc.
