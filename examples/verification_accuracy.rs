@@ -8,10 +8,14 @@
 //!
 //! `cargo run --release --example verification_accuracy [-- DIR]`
 
+use j2lambert::dynamics::rkn1210::propagate_rkn_swept;
 use j2lambert::dynamics::sundman::propagate_sundman_alpha;
 use j2lambert::dynamics::{PropagationOptions, State, propagate};
 use j2lambert::{Body, Vector3};
 use std::time::Instant;
+
+/// The scheme marker of RKN12(10) in place of a Sundman exponent.
+const RKN: f64 = -1.0;
 
 fn vec3(v: &serde_json::Value) -> Vector3<f64> {
     Vector3::new(
@@ -25,6 +29,13 @@ fn main() {
     let dir = std::env::args()
         .nth(1)
         .unwrap_or_else(|| "../shared/reference-legs".into());
+    // Scheme: (label, None = DOP853 in time, Some(alpha) = Sundman DOP853, Some(RKN) =
+    // RKN12(10) in time; tolerance).
+    let only: Option<String> = std::env::var("SCHEMES").ok();
+    let rkn: Vec<(String, Option<f64>, f64)> = [1e-11, 1e-12, 3e-13, 1e-13, 3e-14, 1e-14, 3e-15]
+        .iter()
+        .map(|&t: &f64| (format!("rkn12 {t:.0e}"), Some(RKN), t))
+        .collect();
     let schemes: Vec<(String, Option<f64>, f64)> = [1e-12, 1e-13, 1e-14, 1e-15]
         .iter()
         .flat_map(|&t: &f64| {
@@ -44,6 +55,8 @@ fn main() {
                 ),
             ]
         })
+        .chain(rkn)
+        .filter(|(label, _, _)| only.as_ref().is_none_or(|o| label.starts_with(o.as_str())))
         .collect();
     for name in ["jupiter", "saturn", "earth", "mars"] {
         let Ok(text) = std::fs::read_to_string(format!("{dir}/{name}.jsonl")) else {
@@ -51,11 +64,27 @@ fn main() {
             continue;
         };
         let body = Body::builtin(name).unwrap();
-        let legs: Vec<serde_json::Value> = text
+        let mut legs: Vec<serde_json::Value> = text
             .lines()
             .filter(|l| !l.trim().is_empty())
             .map(|l| serde_json::from_str(l).unwrap())
             .collect();
+        // TRUTH=reference: the arrivals of this repository's double-double reference
+        // integrator instead of the files' (whose own error is up to 6e-6 km), to see an
+        // integrator's error below that.
+        if std::env::var("TRUTH").is_ok_and(|t| t == "reference") {
+            for leg in &mut legs {
+                let arc = j2lambert::reference::propagate_reference(
+                    body.mu_km3_s2,
+                    body.radius_km,
+                    body.j2,
+                    vec3(&leg["r0"]).into(),
+                    vec3(&leg["v0_true"]).into(),
+                    leg["tof"].as_f64().unwrap(),
+                );
+                leg["rf"] = serde_json::json!(arc.r);
+            }
+        }
         let bands: &[(u64, u64)] = &[(0, 3), (4, 7), (8, 10), (11, 15), (16, 20)];
         println!("\n{name}: {} legs", legs.len());
         println!(
@@ -82,6 +111,9 @@ fn main() {
                     let tof = leg["tof"].as_f64().unwrap();
                     let t = Instant::now();
                     let p = match alpha {
+                        Some(a) if *a == RKN => {
+                            propagate_rkn_swept(&body, &s0, tof, &opts).map(|(p, _)| p)
+                        }
                         None => propagate(&body, &s0, tof, &opts),
                         Some(a) => propagate_sundman_alpha(&body, &s0, tof, &opts, *a),
                     }

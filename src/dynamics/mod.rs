@@ -8,14 +8,16 @@
 //! - [`propagate`](mod@crate::dynamics::propagate): [`propagate()`](crate::dynamics::propagate()),
 //!   [`propagate_with_stm`](crate::dynamics::propagate_with_stm),
 //!   [`propagate_with_velocity_partials`](crate::dynamics::propagate_with_velocity_partials).
+//! - [`rkn1210`](crate::dynamics::rkn1210): RKN12(10), the integrator that verifies solutions.
 //! - [`sundman`](crate::dynamics::sundman): [`propagate_sundman`](crate::dynamics::propagate_sundman),
-//!   the same propagation in a regularised time, used to verify solutions.
+//!   the same propagation in a regularised time.
 //! - [`trajectory`](crate::dynamics::trajectory):
 //!   [`sample_trajectory`](crate::dynamics::sample_trajectory) for plots.
 
 pub mod dop853;
 pub mod j2;
 pub mod propagate;
+pub mod rkn1210;
 pub mod sundman;
 pub mod trajectory;
 
@@ -25,15 +27,16 @@ pub use dop853::{
 };
 pub use j2::J2Gravity;
 pub use propagate::{
-    Propagation, PropagationError, PropagationOptions, State, propagate_physical,
+    Propagation, PropagationError, PropagationOptions, Scheme, State, propagate_physical,
     propagate_with_stm, propagate_with_velocity_partials,
 };
 pub use sundman::propagate_sundman;
 pub use trajectory::sample_trajectory;
 
 /// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
-/// zero: returns `s0`): in Sundman's regularised time when `opts.regularized`
-/// ([`sundman::propagate_sundman`]), else in physical time ([`propagate_physical`]).
+/// zero: returns `s0`) with the integrator `opts.scheme` names: DOP853 in physical time
+/// ([`propagate_physical`]), in Sundman's regularised time ([`sundman::propagate_sundman`]),
+/// or RKN12(10) ([`rkn1210::propagate_rkn_swept`]; arcs of non-positive length by DOP853).
 #[inline]
 pub fn propagate(
     body: &crate::body::Body,
@@ -41,9 +44,11 @@ pub fn propagate(
     tof_s: f64,
     opts: &PropagationOptions,
 ) -> Result<Propagation, PropagationError> {
-    if opts.regularized {
-        sundman::propagate_sundman(body, s0, tof_s, opts)
-    } else {
-        propagate_physical(body, s0, tof_s, opts)
+    match opts.scheme {
+        Scheme::Sundman => sundman::propagate_sundman(body, s0, tof_s, opts),
+        Scheme::Rkn1210 if tof_s > 0.0 => {
+            rkn1210::propagate_rkn_swept(body, s0, tof_s, opts).map(|(p, _)| p)
+        }
+        _ => propagate_physical(body, s0, tof_s, opts),
     }
 }

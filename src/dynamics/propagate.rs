@@ -96,10 +96,22 @@ pub struct PropagationOptions {
     pub abs_tol: f64,
     /// Most step attempts (accepted plus rejected) before failing.
     pub max_steps: usize,
-    /// Integrate plain propagations ([`propagate`]) in Sundman's regularised time
-    /// ([`super::sundman`]): fewer steps for a smaller error at tight tolerances. The
-    /// variational propagations always integrate in physical time.
-    pub regularized: bool,
+    /// The integrator of plain propagations ([`super::propagate()`]); the variational
+    /// propagations always use DOP853 in physical time.
+    pub scheme: Scheme,
+}
+
+/// How a plain propagation integrates.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Scheme {
+    /// DOP853 in physical time.
+    #[default]
+    Dop853,
+    /// DOP853 in Sundman's regularised time ([`super::sundman`]).
+    Sundman,
+    /// The Runge–Kutta–Nyström pair RKN12(10) in physical time ([`super::rkn1210`]): at
+    /// tight tolerances far fewer steps for a far smaller error than either DOP853.
+    Rkn1210,
 }
 
 impl Default for PropagationOptions {
@@ -108,7 +120,7 @@ impl Default for PropagationOptions {
             rel_tol: 1e-12,
             abs_tol: 1e-12,
             max_steps: 1_000_000,
-            regularized: false,
+            scheme: Scheme::Dop853,
         }
     }
 }
@@ -165,7 +177,7 @@ pub enum PropagationError {
 }
 
 /// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
-/// zero: returns `s0`) in physical time, whatever `opts.regularized` says ([`super::propagate()`]
+/// zero: returns `s0`) in physical time, whatever `opts.scheme` says ([`super::propagate()`]
 /// dispatches on it).
 pub fn propagate_physical(
     body: &Body,

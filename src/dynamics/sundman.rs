@@ -75,7 +75,7 @@ fn propagate_swept(
 ) -> Result<(Propagation, f64), PropagationError> {
     super::propagate::validate(body, s0, tof_s, opts)?;
     let physical = PropagationOptions {
-        regularized: false,
+        scheme: super::propagate::Scheme::Dop853,
         ..*opts
     };
     let opts = &physical;

@@ -31,7 +31,7 @@
 
 use super::stage::{Note, Outcome, Stage, StageRun, compose};
 pub use super::stage::{Stop, TrialFailure};
-use super::verify::{Verified, verification_options_from, verify};
+use super::verify::{Verified, partials_options, verification_options_from, verify};
 use super::{Leg, Method, Solution, SolveError, SolveOptions, Status, sig4};
 use crate::Vector3;
 use crate::dynamics::{
@@ -446,7 +446,7 @@ impl<'a> Shooter<'a> {
             &self.leg.body,
             &s0,
             self.leg.tof_s,
-            &self.iteration_propagation,
+            &partials_options(&self.iteration_propagation),
         )
         .map_err(Stop::Propagation)?;
         let (deviation, miss_km) = self.deviation(&propagation)?;

@@ -1,7 +1,7 @@
 //! Verification of a solve: what the arc of the returned v0 really does.
 //!
-//! One accurate propagation of [r0, v0] (Sundman-regularised DOP853,
-//! [`crate::dynamics::sundman`], at a tolerance chosen from the leg) gives the miss, a bound
+//! One accurate propagation of [r0, v0] (the Runge–Kutta–Nyström pair RKN12(10),
+//! [`crate::dynamics::rkn1210`], at a tolerance chosen from the leg) gives the miss, a bound
 //! on its own integration error, the arc's minimum radius and the angle it sweeps; from them
 //! the family it reached (revolutions, branch, direction) and the solution's [`Status`].
 //!
@@ -18,18 +18,18 @@
 
 use super::{Leg, Status};
 use crate::Vector3;
-use crate::dynamics::sundman::propagate_sundman_swept;
-use crate::dynamics::{Propagation, PropagationError, PropagationOptions, State};
+use crate::dynamics::rkn1210::propagate_rkn_swept;
+use crate::dynamics::{Propagation, PropagationError, PropagationOptions, Scheme, State};
 use crate::kepler::{Branch, Direction, Transfer, solve_lambert_branch, swept_angle_rad};
 use std::f64::consts::TAU;
 use std::fmt;
 
-/// Error-bound gain: 4x the worst reference-leg ratio (measured: docs/design/verification.md#gain).
-pub const SUNDMAN_ERROR_GAIN: f64 = 400.0;
+/// Error-bound gain of RKN12(10): 4x the worst measured ratio (docs/design/verification.md#gain).
+pub const ERROR_GAIN: f64 = 10.0;
 /// Tightest rel_tol: below it rounding sets the error (docs/design/verification.md#floor).
-pub const TIGHTEST_REL_TOL: f64 = 3e-15;
-/// Loosest relative tolerance a verification uses.
-pub const LOOSEST_REL_TOL: f64 = 1e-12;
+pub const TIGHTEST_REL_TOL: f64 = 3e-14;
+/// Loosest rel_tol, the loosest the gain was measured at (docs/design/verification.md#floor).
+pub const LOOSEST_REL_TOL: f64 = 1e-11;
 /// The verification aims its integration error at this fraction of the leg's tolerance.
 pub const ERROR_SHARE: f64 = 0.1;
 
@@ -142,14 +142,37 @@ pub fn verification_options_from(
     kepler_v0: Option<&Vector3<f64>>,
 ) -> PropagationOptions {
     let scale = error_scale_km(leg, kepler_v0, None);
-    let rel = (ERROR_SHARE * tol_km / (SUNDMAN_ERROR_GAIN * scale))
-        .clamp(TIGHTEST_REL_TOL, LOOSEST_REL_TOL);
+    let rel =
+        (ERROR_SHARE * tol_km / (ERROR_GAIN * scale)).clamp(TIGHTEST_REL_TOL, LOOSEST_REL_TOL);
     let rel = if rel.is_nan() { TIGHTEST_REL_TOL } else { rel };
     PropagationOptions {
         rel_tol: rel,
         abs_tol: rel,
-        regularized: true,
+        scheme: Scheme::Rkn1210,
         ..*base
+    }
+}
+
+/// Error-bound gain of DOP853 in physical time on the same scale: the reference legs' worst
+/// errors at 1e-14 are 2.7x Sundman DOP853's, whose gain was 400 (docs/design/verification.md#gain).
+pub const DOP853_ERROR_GAIN: f64 = 1100.0;
+/// DOP853's tightest useful rel_tol: below it rounding sets the error (docs/design/verification.md#floor).
+pub const DOP853_TIGHTEST_REL_TOL: f64 = 3e-15;
+
+/// The settings of a propagation with partials (always DOP853 in physical time) when the
+/// iteration propagates at `iteration`: as given, unless that is an RKN12(10) setting (an
+/// iteration that goes on at the verification's accuracy, [`super::shooting::Shooter::confirm`]),
+/// which becomes the DOP853 tolerance of the same error bound.
+pub fn partials_options(iteration: &PropagationOptions) -> PropagationOptions {
+    if iteration.scheme != Scheme::Rkn1210 {
+        return *iteration;
+    }
+    let rel = (iteration.rel_tol * ERROR_GAIN / DOP853_ERROR_GAIN).max(DOP853_TIGHTEST_REL_TOL);
+    PropagationOptions {
+        rel_tol: rel,
+        abs_tol: rel,
+        scheme: Scheme::Dop853,
+        ..*iteration
     }
 }
 
@@ -162,7 +185,7 @@ pub fn error_bound_km(
     opts: &PropagationOptions,
 ) -> f64 {
     let scale = error_scale_km(leg, Some(v0), Some(min_radius_km));
-    SUNDMAN_ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * scale
+    ERROR_GAIN * opts.rel_tol.max(TIGHTEST_REL_TOL) * scale
 }
 
 /// The smallest [`error_bound_km`] of any verification over `leg`: at the tightest tolerance,
@@ -170,7 +193,7 @@ pub fn error_bound_km(
 /// minimum). A tolerance at or below it is one no solution of the leg can be verified to.
 pub fn error_floor_km(leg: &Leg) -> f64 {
     // Without an orbit the scale is max(|r0|, |rf|) x (N + 1), its depth factor 1.
-    SUNDMAN_ERROR_GAIN * TIGHTEST_REL_TOL * error_scale_km(leg, None, None)
+    ERROR_GAIN * TIGHTEST_REL_TOL * error_scale_km(leg, None, None)
 }
 
 /// Propagates `v0` accurately over `leg` and classifies the arc.
@@ -179,7 +202,7 @@ pub fn verify(
     v0: &Vector3<f64>,
     opts: &PropagationOptions,
 ) -> Result<Verified, PropagationError> {
-    let (p, swept) = propagate_sundman_swept(&leg.body, &State::new(leg.r0, *v0), leg.tof_s, opts)?;
+    let (p, swept) = propagate_rkn_swept(&leg.body, &State::new(leg.r0, *v0), leg.tof_s, opts)?;
     let d = p.state.r - leg.rf;
     let miss_km = if d.norm().is_finite() {
         d.norm()
