@@ -165,6 +165,7 @@ fn with_fake_results(app: &mut App) {
                     name: p.name.clone(),
                     method: m,
                     variants,
+                    links: Default::default(),
                 },
             }));
         }

@@ -7,6 +7,7 @@ use super::output::print_text;
 use super::scenario_arg::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scenario::plan::Plan;
+use crate::scenario::time::utc_text;
 
 /// Arguments of `j2lambert check`.
 #[derive(clap::Args, Debug)]
@@ -22,6 +23,9 @@ pub fn run(args: &Args) -> CmdResult {
         .plan()
         .map_err(|i| CliError::input(anyhow::anyhow!("{i}")))?;
     let mut s = describe(sc.name.as_str(), &plan);
+    for w in plan.warnings() {
+        s += &format!("warning: {w}\n");
+    }
     for i in &loaded.issues {
         s += &format!("rejected: {i}\n");
     }
@@ -46,9 +50,18 @@ pub fn describe(name: &str, plan: &Plan) -> String {
         "scenario '{name}': body {} (mu {} km^3/s^2, R {} km, J2 {})\n",
         b.name, b.mu_km3_s2, b.radius_km, b.j2
     );
-    if !plan.moons.is_empty() {
-        let names: Vec<&str> = plan.moons.iter().map(|m| m.name.as_str()).collect();
-        s += &format!("moons: {}\n", names.join(", "));
+    s += &format!("epoch {} (UTC)\n", utc_text(plan.epoch_tdb_s));
+    for m in &plan.moons {
+        s += &format!(
+            "moon {}: GM {} km^3/s^2, radius {} km, lowest flyby {} km; {}\n",
+            m.name,
+            m.gm_km3_s2
+                .map_or_else(|| "?".to_string(), |g| g.to_string()),
+            m.mean_radius_km
+                .map_or_else(|| "?".to_string(), |r| r.to_string()),
+            m.min_flyby_altitude_km,
+            m.model()
+        );
     }
     for (k, leg) in plan.legs.iter().enumerate() {
         match leg {
@@ -59,10 +72,11 @@ pub fn describe(name: &str, plan: &Plan) -> String {
                     .map(|v| format!("{}{}", v.revs, &v.branch.to_string()[..1]))
                     .collect();
                 s += &format!(
-                    "leg {} '{}': {} ; depart {:.0} s, tof {:.0} s, |r0| {:.0} km, |rf| {:.0} km, {}; variants {}",
+                    "leg {} '{}': {} ; depart {} ({:.0} s), tof {:.0} s, |r0| {:.0} km, |rf| {:.0} km, {}; variants {}",
                     k + 1,
                     p.name,
                     p.method,
+                    utc_text(p.depart_tdb_s),
                     p.depart_epoch_s,
                     p.tof_s,
                     p.r0.norm(),

@@ -1,6 +1,9 @@
 //! `j2lambert run SCENARIO`: solves every leg of a scenario (each leg's method, one method, or
 //! all four) and prints, per leg, method and (revs, branch): convergence, Δv, terminal miss,
-//! iterations and time, then the tour totals per method with speed-ups over sn and hl.
+//! iterations and time, then the tour per method: its Δv term by term (first departure,
+//! flybys, stops, final arrival) and each flyby (v-infinity in and out, turn required and
+//! largest, periapsis altitude, Δv; an infeasible one marked), and the totals with speed-ups
+//! over sn and hl. Dates are UTC.
 //! `--json FILE` / `--csv FILE` write every number (atomically). Legs with problems are
 //! reported and the others solved; the exit status is 1 when a leg had a problem or has no
 //! converged solution (for a method), 2 when the file cannot be read or its top level is
@@ -10,7 +13,9 @@ use super::output::print_text;
 use super::parse;
 use super::scenario_arg::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
+use crate::scenario::plan::Plan;
 use crate::scenario::report::LegReport;
+use crate::scenario::time::utc_text;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};
 use crate::solve::{Method, Status};
@@ -65,19 +70,46 @@ pub fn run(args: &Args) -> CmdResult {
     }
     let totals: Vec<TourTotal> = used.iter().map(|&m| tour_total(m, &results)).collect();
 
-    let mut s = format!("scenario '{}' around {}\n", sc.name, plan.body.name);
+    let warnings: Vec<&Issue> = plan.warnings().collect();
+    let mut s = format!(
+        "scenario '{}' around {}, epoch {}{}\n",
+        sc.name,
+        plan.body.name,
+        utc_text(plan.epoch_tdb_s),
+        if sc.epoch.is_none() {
+            " (J2000 TDB: the file gives no epoch)"
+        } else {
+            ""
+        }
+    );
+    s += &dates(&plan);
     s += &table(&results);
+    for t in &totals {
+        s += &tour_text(t);
+    }
     s += &totals_table(&totals);
+    for w in &warnings {
+        s += &format!("warning: {w}\n");
+    }
     for i in &issues {
         s += &format!("problem: {i}\n");
     }
     print_text(&s)?;
     if let Some(p) = &args.json {
-        let j = report_json(&sc.name, &plan.body.name, &results, &totals, &issues);
+        let j = report_json(
+            &sc.name,
+            &plan,
+            &results,
+            &totals,
+            &Notes {
+                issues: &issues,
+                warnings: &warnings,
+            },
+        );
         super::output::write_report("--json", p, &format!("{j}\n"))?;
     }
     if let Some(p) = &args.csv {
-        super::output::write_report("--csv", p, &report_csv(&results))?;
+        super::output::write_report("--csv", p, &report_csv(&results, &totals))?;
     }
     let unsolved = results.iter().filter(|r| r.best().is_none()).count();
     Ok(match (issues.len(), unsolved) {
@@ -162,9 +194,92 @@ fn table(results: &[LegResult]) -> String {
             }
         }
     }
-    s += "(dv in km/s; * marks a leg's lowest-dv converged variant, which the tour totals use; \
+    s += "(dv in km/s, \"-\" at a flyby end, whose dv is the flyby's; * marks the variant the \
+          tour takes (lowest dv over each chain of flybys); \
           conv: yes, NO, imp = arrives through the body, fam = arrives on another revolution \
           count, branch or direction, imp! = through the body but counted with --allow-impact)\n";
+    s
+}
+
+/// Each planned leg's departure and arrival dates.
+fn dates(plan: &Plan) -> String {
+    let mut s = String::new();
+    for p in plan.legs.iter().flatten() {
+        let name: String = p.name.chars().take(34).collect();
+        s += &format!(
+            "{:<3} {:<34} departs {}  arrives {}{}\n",
+            p.index + 1,
+            name,
+            utc_text(p.depart_tdb_s),
+            utc_text(p.arrive_tdb_s),
+            p.arrival_flyby
+                .as_ref()
+                .map_or_else(String::new, |f| format!("  (flyby of {})", f.moon.name))
+        );
+    }
+    s
+}
+
+/// One method's tour: the Δv terms and the flybys.
+fn tour_text(t: &TourTotal) -> String {
+    let mut s = format!(
+        "\ntour {}: first departure {} + flybys {:.4} + stops {:.4} + final arrival {} = {:.4} km/s\n",
+        t.method,
+        opt(t.dv_first_departure_km_s, 4),
+        t.dv_flybys_km_s,
+        t.dv_stops_km_s,
+        opt(t.dv_final_arrival_km_s, 4),
+        t.dv_total_km_s
+    );
+    if t.flybys.is_empty() && t.incomplete_flybys == 0 {
+        return s;
+    }
+    s += &format!(
+        "{:<5} {:<10} {:<24} {:>8} {:>8} {:>9} {:>9} {:>10} {:>8}\n",
+        "after",
+        "moon",
+        "date (UTC)",
+        "vinf in",
+        "vinf out",
+        "turn req",
+        "turn max",
+        "alt km",
+        "dv"
+    );
+    for f in &t.flybys {
+        let g = &f.flyby;
+        s += &format!(
+            "{:<5} {:<10} {:<24} {:>8.4} {:>8.4} {:>9.3} {:>9.3} {:>10} {:>8.4}{}\n",
+            f.after_leg + 1,
+            g.moon,
+            f.utc,
+            g.v_inf_in_km_s,
+            g.v_inf_out_km_s,
+            g.turn_required_deg,
+            g.turn_max_deg,
+            g.periapsis_altitude_km
+                .map_or_else(|| "inf".to_string(), |a| format!("{a:.1}")),
+            g.dv_km_s,
+            if g.feasible {
+                String::new()
+            } else {
+                format!(
+                    "  INFEASIBLE: the turn needs a periapsis below the minimum altitude; dv \
+                     includes {:.4} km/s to turn v-infinity",
+                    g.dv_extra_turn_km_s
+                )
+            }
+        );
+    }
+    if t.incomplete_flybys > 0 {
+        s += &format!(
+            "({} flyby(s) not evaluated: a leg beside it has no converged variant)\n",
+            t.incomplete_flybys
+        );
+    }
+    s += "(vinf in km/s relative to the moon, turn in deg, alt: the periapsis altitude that \
+          gives the required turn, dv km/s: a periapsis burn matching |vinf in| to |vinf out|, \
+          plus the turn beyond the largest when infeasible)\n";
     s
 }
 
@@ -209,21 +324,31 @@ fn issue_json(i: &Issue) -> serde_json::Value {
     })
 }
 
+/// The problems and the warnings of a run.
+struct Notes<'a> {
+    issues: &'a [&'a Issue],
+    warnings: &'a [&'a Issue],
+}
+
 fn report_json(
     name: &str,
-    body: &str,
+    plan: &Plan,
     results: &[LegResult],
     totals: &[TourTotal],
-    issues: &[&Issue],
+    notes: &Notes,
 ) -> serde_json::Value {
     let legs: Vec<LegReport> = results.iter().map(LegReport::from).collect();
-    let issues: Vec<_> = issues.iter().map(|i| issue_json(i)).collect();
+    let issues: Vec<_> = notes.issues.iter().map(|i| issue_json(i)).collect();
+    let warnings: Vec<_> = notes.warnings.iter().map(|i| issue_json(i)).collect();
     serde_json::json!({
         "scenario": name,
-        "body": body,
+        "body": plan.body.name,
+        "epoch_utc": utc_text(plan.epoch_tdb_s),
+        "epoch_tdb_s": plan.epoch_tdb_s,
         "legs": legs,
         "totals": totals,
         "issues": issues,
+        "warnings": warnings,
     })
 }
 
@@ -235,20 +360,58 @@ fn status_key(s: Status) -> String {
         .unwrap_or_default()
 }
 
-fn report_csv(results: &[LegResult]) -> String {
+/// The flyby columns of the CSV: after the variant the tour takes, for a leg that ends with a
+/// flyby (empty elsewhere).
+fn flyby_columns(totals: &[TourTotal], r: &LegResult, k: usize) -> String {
+    let f = totals
+        .iter()
+        .find(|t| t.method == r.method)
+        .filter(|_| r.links.chosen == Some(k))
+        .and_then(|t| t.flybys.iter().find(|f| f.after_leg == r.index));
+    match f {
+        None => ",,,,,,,,".to_string(),
+        Some(f) => {
+            let g = &f.flyby;
+            format!(
+                "{},{},{},{},{},{},{},{},{}",
+                g.moon,
+                f.utc,
+                g.v_inf_in_km_s,
+                g.v_inf_out_km_s,
+                g.turn_required_deg,
+                g.turn_max_deg,
+                g.periapsis_altitude_km
+                    .map_or_else(String::new, |a| a.to_string()),
+                g.dv_km_s,
+                g.feasible
+            )
+        }
+    }
+}
+
+fn report_csv(results: &[LegResult], totals: &[TourTotal]) -> String {
     let mut s = String::from(
         "leg,name,method,revs,branch,converged,miss_km,iterations,propagations,seconds,\
          dv_departure_km_s,dv_arrival_km_s,dv_total_km_s,v0_x,v0_y,v0_z,status,min_radius_km,\
-         integration_error_km,error\n",
+         integration_error_km,error,depart_utc,arrive_utc,chosen,flyby_moon,flyby_utc,\
+         v_inf_in_km_s,v_inf_out_km_s,turn_required_deg,turn_max_deg,periapsis_altitude_km,\
+         flyby_dv_km_s,flyby_feasible\n",
     );
     let f = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
     for r in results {
         let name = r.name.replace('"', "\"\"");
-        for v in &r.variants {
+        for (k, v) in r.variants.iter().enumerate() {
+            let tail = format!(
+                "{},{},{},{}",
+                utc_text(r.links.depart_tdb_s),
+                utc_text(r.links.arrive_tdb_s),
+                r.links.chosen == Some(k),
+                flyby_columns(totals, r, k)
+            );
             match &v.solution {
                 Ok(sol) => {
                     s += &format!(
-                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},\n",
+                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},,{tail}\n",
                         r.index,
                         r.method,
                         v.leg.revs,
@@ -271,7 +434,7 @@ fn report_csv(results: &[LegResult]) -> String {
                 }
                 Err(e) => {
                     s += &format!(
-                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,,,,\"{}\"\n",
+                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,,,,\"{}\",{tail}\n",
                         r.index,
                         r.method,
                         v.leg.revs,

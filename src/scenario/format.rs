@@ -6,6 +6,7 @@
 //! load, save, load gives the same scenario.
 
 use super::duration::Duration;
+use super::time::EpochSpec;
 use crate::solve::Method;
 use serde::de::{self, MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
@@ -56,7 +57,10 @@ impl SolverSpec {
 }
 
 /// A moon override or addition (`[[moons]]`): a catalogue moon of the same name keeps the
-/// values not given; a new moon needs radius and period.
+/// values not given; a new moon needs radius and period (and GM and mean radius to be flown
+/// by). The orbit keys (radius_km, period, inclination_deg, raan_deg, phase_deg) describe a
+/// circular orbit: giving one for a moon on mean elements puts it on the circle through its
+/// position at the scenario epoch, the other orbit keys taken from its elements.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct MoonSpec {
@@ -72,6 +76,26 @@ pub struct MoonSpec {
     /// Argument of latitude at the scenario epoch, degrees.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub phase_deg: Option<f64>,
+    /// Gravitational parameter, km^3/s^2.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub gm_km3_s2: Option<f64>,
+    /// Mean radius of the moon itself, km.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_radius_km: Option<f64>,
+    /// Lowest flyby altitude above the mean radius, km (default 100).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub min_flyby_altitude_km: Option<f64>,
+}
+
+impl MoonSpec {
+    /// Whether the table gives a key of the circular orbit.
+    pub fn has_orbit_keys(&self) -> bool {
+        self.radius_km.is_some()
+            || self.period.is_some()
+            || self.inclination_deg.is_some()
+            || self.raan_deg.is_some()
+            || self.phase_deg.is_some()
+    }
 }
 
 /// One transfer leg (`[[legs]]`).
@@ -81,16 +105,16 @@ pub struct LegSpec {
     pub name: String,
     pub departure: Endpoint,
     pub arrival: Endpoint,
-    /// Departure epoch, s past the scenario epoch (default: the previous leg's arrival
-    /// epoch, or 0 for the first leg).
+    /// Departure epoch: s past the scenario epoch or a date (default: the previous leg's
+    /// arrival epoch, or the scenario epoch for the first leg).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub depart_epoch: Option<Duration>,
+    pub depart_epoch: Option<EpochSpec>,
     /// Time of flight; give this or `arrive_epoch`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub tof: Option<Duration>,
-    /// Arrival epoch, s past the scenario epoch; give this or `tof`.
+    /// Arrival epoch, s past the scenario epoch or a date; give this or `tof`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub arrive_epoch: Option<Duration>,
+    pub arrive_epoch: Option<EpochSpec>,
     /// Complete revolutions: a count (default 0) or "all" (every feasible N up to `max_revs`).
     #[serde(default, skip_serializing_if = "Revs::is_default")]
     pub revs: Revs,
@@ -129,6 +153,23 @@ pub enum Endpoint {
     Elements(ElementsSpec),
     /// A moon of the body, at the endpoint's epoch.
     Moon(String),
+    /// A flyby of a moon: the position of `Moon`, and the arrival and the next leg's
+    /// departure meet there at one epoch; `min_altitude_km` overrides the moon's lowest
+    /// flyby altitude.
+    Flyby {
+        moon: String,
+        min_altitude_km: Option<f64>,
+    },
+}
+
+impl Endpoint {
+    /// The moon of a moon or flyby endpoint.
+    pub fn moon_name(&self) -> Option<&str> {
+        match self {
+            Endpoint::Moon(m) | Endpoint::Flyby { moon: m, .. } => Some(m),
+            _ => None,
+        }
+    }
 }
 
 /// Classical orbital elements; angles in degrees. The size and shape are `a` and `e`, or
@@ -192,14 +233,17 @@ pub enum FormatError {
     /// holds (empty: none).
     #[error(
         "an endpoint is exactly one of: \"previous\", {{ position = [x, y, z] }} (km, with an \
-         optional velocity), {{ moon = \"Name\" }}, or elements {{ a, e (or rp, ra), i, raan, \
-         argp, nu (or m) }}; got {}",
+         optional velocity), {{ moon = \"Name\" }}, {{ flyby = \"Name\" }} (with an optional \
+         min_altitude_km), or elements {{ a, e (or rp, ra), i, raan, argp, nu (or m) }}; got {}",
         if .given.is_empty() { "none of them".to_string() } else { .given.join(" and ") }
     )]
     EndpointKind { given: Vec<&'static str> },
     /// A velocity without a position.
     #[error("velocity is only allowed together with position")]
     VelocityWithoutPosition,
+    /// A minimum altitude without a flyby.
+    #[error("min_altitude_km is only allowed together with flyby")]
+    AltitudeWithoutFlyby,
     /// A string endpoint other than "previous".
     #[error(
         "expected \"previous\" or a table, got the string '{given}' (a moon is written \
@@ -266,6 +310,10 @@ struct EndpointTable {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     moon: Option<String>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    flyby: Option<String>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    min_altitude_km: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     a: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     e: Option<f64>,
@@ -296,6 +344,7 @@ impl EndpointTable {
         let kinds: Vec<&'static str> = [
             (self.position.is_some(), "position"),
             (self.moon.is_some(), "moon"),
+            (self.flyby.is_some(), "flyby"),
             (elements, "orbital elements"),
         ]
         .iter()
@@ -307,6 +356,15 @@ impl EndpointTable {
         }
         if self.velocity.is_some() && self.position.is_none() {
             return Err(FormatError::VelocityWithoutPosition);
+        }
+        if self.min_altitude_km.is_some() && self.flyby.is_none() {
+            return Err(FormatError::AltitudeWithoutFlyby);
+        }
+        if let Some(moon) = self.flyby {
+            return Ok(Endpoint::Flyby {
+                moon,
+                min_altitude_km: self.min_altitude_km,
+            });
         }
         if let Some(position) = self.position {
             return Ok(Endpoint::Position {
@@ -344,6 +402,14 @@ impl Serialize for Endpoint {
                 moon: Some(m.clone()),
                 ..Default::default()
             },
+            Endpoint::Flyby {
+                moon,
+                min_altitude_km,
+            } => EndpointTable {
+                flyby: Some(moon.clone()),
+                min_altitude_km: *min_altitude_km,
+                ..Default::default()
+            },
             Endpoint::Elements(e) => EndpointTable {
                 a: e.a,
                 e: e.e,
@@ -367,7 +433,9 @@ impl<'de> Deserialize<'de> for Endpoint {
         impl<'de> Visitor<'de> for V {
             type Value = Endpoint;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("\"previous\" or a table with position, moon or orbital elements")
+                f.write_str(
+                    "\"previous\" or a table with position, moon, flyby or orbital elements",
+                )
             }
             fn visit_str<E: de::Error>(self, v: &str) -> Result<Endpoint, E> {
                 if v.trim().eq_ignore_ascii_case("previous") {

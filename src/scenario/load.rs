@@ -137,6 +137,8 @@ struct Header {
     name: String,
     body: BodySpec,
     #[serde(default)]
+    epoch: Option<super::time::Date>,
+    #[serde(default)]
     solver: SolverSpec,
     #[serde(default)]
     moons: Vec<MoonSpec>,
@@ -309,6 +311,7 @@ impl Scenario {
         let mut scenario = Scenario {
             name: header.name,
             body: header.body,
+            epoch: header.epoch,
             solver: header.solver,
             moons: header.moons,
             legs: Vec::new(),

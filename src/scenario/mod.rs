@@ -2,7 +2,9 @@
 //! from TOML, checked, solved and saved back.
 //!
 //! - [`format`]: what a file holds (serde types); [`duration`]: "3.5 d"-style times;
-//! - [`moons`]: the built-in moons (circular orbits) usable as endpoints;
+//! - [`moons`]: the built-in moons (mass, size, mean-element orbits) usable as endpoints and
+//!   flyby targets; [`time`]: calendar dates and the TDB time scale;
+//! - [`flyby`]: a gravity-assist flyby between two legs (v-infinity matching, turn, Δv);
 //! - [`load`]: parsing with file, line, column and field in every error; a bad leg is
 //!   reported and kept, the others load; [`source`]: where each key was written, so that
 //!   the problems found after parsing point into the file too;
@@ -13,10 +15,12 @@
 //! - [`edit`]: field-by-field editing of a leg (the TUI's form);
 //! - [`shipped`]: the scenarios of `scenarios/`, built into the binary.
 //!
-//! Epochs are seconds past the scenario epoch; no calendar or ephemeris is needed.
+//! Epochs inside are TDB seconds past the scenario epoch (`epoch`, a UTC date; J2000 TDB,
+//! 2000-01-01T12:00:00 TDB, when the file gives none); leg epochs may be dates.
 
 pub mod duration;
 pub mod edit;
+pub mod flyby;
 pub mod format;
 pub mod load;
 pub mod moons;
@@ -25,6 +29,7 @@ pub mod report;
 pub mod save;
 pub mod shipped;
 pub mod source;
+pub mod time;
 pub mod tour;
 
 pub use duration::{Duration, DurationError};
@@ -36,6 +41,7 @@ pub use load::{Issue, LegRef, LoadError, Loaded};
 pub use plan::PlannedLeg;
 pub use save::SaveError;
 pub use source::{Location, SourceMap};
+pub use time::{Date, DateError, EpochSpec};
 pub use tour::{LegResult, VariantResult, solve_leg};
 
 /// A scenario: a central body, solver defaults, moon overrides and legs, in file order.
@@ -43,6 +49,8 @@ pub use tour::{LegResult, VariantResult, solve_leg};
 pub struct Scenario {
     pub name: String,
     pub body: BodySpec,
+    /// The scenario epoch (None: J2000 TDB).
+    pub epoch: Option<Date>,
     pub solver: SolverSpec,
     pub moons: Vec<MoonSpec>,
     /// The legs that parsed, in file order.

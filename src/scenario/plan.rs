@@ -4,8 +4,12 @@
 //! bad leg's arrival fails with a message that says so).
 //!
 //! Conventions:
-//! - a leg departs at `depart_epoch`, by default the previous leg's arrival epoch (0 for the
-//!   first), and arrives `tof` later (or at `arrive_epoch`);
+//! - a leg departs at `depart_epoch`, by default the previous leg's arrival epoch (the
+//!   scenario epoch for the first), and arrives `tof` later (or at `arrive_epoch`); epochs are
+//!   offsets (TDB s) from the scenario epoch or dates;
+//! - `arrival = { flyby = "Europa" }` ends a leg with a flyby: the next leg departs from it
+//!   (`"previous"` or `{ flyby = "Europa" }`) at the same epoch, and the flyby's Δv replaces
+//!   the arrival and departure burns at the moon ([`super::flyby`]);
 //! - `departure = "previous"` is the previous leg's arrival point; when that was a moon the
 //!   departure is the moon at the departure epoch (which may be later: a stay at the moon);
 //! - the direction is `prograde` when given, else that of the departure orbit (sign of
@@ -20,9 +24,13 @@
 //! the file.
 
 use super::Scenario;
+use super::flyby::FlybyMoon;
 use super::format::{BodySpec, BranchChoice, ElementsSpec, Endpoint, LegSpec, Revs};
 use super::load::{Issue, Loaded};
-use super::moons::{Moon, builtin_moons};
+use super::moons::{
+    CircularOrbit, DEFAULT_MIN_FLYBY_ALTITUDE_KM, Moon, MoonOrbit, VALIDITY_YEARS, builtin_moons_at,
+};
+use super::time::utc_text;
 use crate::Vector3;
 use crate::body::{Body, BodyError};
 use crate::dynamics::PropagationOptions;
@@ -31,6 +39,7 @@ use crate::kepler::{Branch, Direction, LambertError, min_tof_s};
 use crate::solve::MAX_REVS;
 use crate::solve::verify::error_floor_km;
 use crate::solve::{Leg, LegError, Method, SolveOptions};
+use std::f64::consts::TAU;
 
 /// Upper bound of `revs = "all"` when `max_revs` is not given.
 pub const DEFAULT_MAX_REVS: u32 = 10;
@@ -78,18 +87,42 @@ pub struct PlannedLeg {
     /// Whether the departure is the previous leg's arrival (whose solved arrival velocity then
     /// gives the departure Δv when the point has no orbit velocity of its own).
     pub departs_from_previous: bool,
-    /// The moon the leg arrives at, if any.
+    /// The moon the leg arrives at (by a rendezvous or a flyby), if any.
     pub arrival_moon: Option<String>,
+    /// The flyby the leg ends with, if it does.
+    pub arrival_flyby: Option<FlybySite>,
+    /// Whether the leg starts where the previous one's flyby ends (no departure burn of its
+    /// own: the flyby's Δv joins the two).
+    pub departs_by_flyby: bool,
+    /// Departure and arrival, TDB s past J2000 (for dates).
+    pub depart_tdb_s: f64,
+    pub arrive_tdb_s: f64,
+    /// Warnings that do not stop the leg (an epoch far from a moon's elements' epoch).
+    pub warnings: Vec<Issue>,
     /// One leg per (revs, branch), in order of N then branch.
     pub variants: Vec<Leg>,
     /// Revolution counts of `revs = "all"` that the tof does not allow: (N, minimum tof s).
     pub infeasible: Vec<(u32, f64)>,
 }
 
+/// Departure and arrival epochs closer than this meet at a flyby, s: what rounding leaves of
+/// two dates written the same.
+pub const EPOCH_MEET_S: f64 = 1e-3;
+
+/// Where a leg ends with a flyby: the moon and its velocity at the flyby epoch.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlybySite {
+    pub moon: FlybyMoon,
+    /// The moon's velocity, km/s (body frame).
+    pub moon_velocity: Vector3<f64>,
+}
+
 /// A scenario resolved against its body: what [`super::tour`] solves.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     pub body: Body,
+    /// The scenario epoch, TDB s past J2000.
+    pub epoch_tdb_s: f64,
     pub moons: Vec<Moon>,
     pub options: SolveOptions,
     /// One entry per leg of [`Scenario::legs`], in order.
@@ -101,6 +134,14 @@ impl Plan {
     pub fn issues(&self) -> impl Iterator<Item = &Issue> {
         self.legs.iter().filter_map(|l| l.as_ref().err())
     }
+
+    /// The warnings of the legs that were planned.
+    pub fn warnings(&self) -> impl Iterator<Item = &Issue> {
+        self.legs
+            .iter()
+            .filter_map(|l| l.as_ref().ok())
+            .flat_map(|l| l.warnings.iter())
+    }
 }
 
 impl Loaded {
@@ -108,8 +149,13 @@ impl Loaded {
     pub fn plan(&self) -> Result<Plan, Issue> {
         let mut plan = self.scenario.plan().map_err(|i| self.locate(i))?;
         for leg in &mut plan.legs {
-            if let Err(i) = leg {
-                *i = self.locate(i.clone());
+            match leg {
+                Err(i) => *i = self.locate(i.clone()),
+                Ok(p) => {
+                    for w in &mut p.warnings {
+                        *w = self.locate(w.clone());
+                    }
+                }
             }
         }
         Ok(plan)
@@ -160,9 +206,15 @@ impl Scenario {
         Ok(body)
     }
 
+    /// The scenario epoch, TDB s past J2000 (J2000 when the file gives none).
+    pub fn epoch_tdb_s(&self) -> f64 {
+        self.epoch.as_ref().map_or(0.0, |d| d.tdb_s)
+    }
+
     /// The body's catalogue moons with this scenario's overrides and additions.
     pub fn resolve_moons(&self, body: &Body) -> Result<Vec<Moon>, Issue> {
-        let mut moons = builtin_moons(&body.name);
+        let epoch_tdb_s = self.epoch_tdb_s();
+        let mut moons = builtin_moons_at(&body.name, epoch_tdb_s);
         for (k, spec) in self.moons.iter().enumerate() {
             let field = |f: &str| format!("moons[{k}].{f}");
             let fail = |f: &str, why: String| {
@@ -199,72 +251,119 @@ impl Scenario {
                     Moon {
                         name: spec.name.clone(),
                         body: body.name.clone(),
-                        radius_km: r,
-                        period_s: p.seconds,
-                        inclination_rad: 0.0,
-                        raan_rad: 0.0,
-                        phase_rad: 0.0,
+                        gm_km3_s2: None,
+                        mean_radius_km: None,
+                        min_flyby_altitude_km: DEFAULT_MIN_FLYBY_ALTITUDE_KM,
+                        orbit: MoonOrbit::Circular(CircularOrbit {
+                            radius_km: r,
+                            period_s: p.seconds,
+                            inclination_rad: 0.0,
+                            raan_rad: 0.0,
+                            phase_rad: 0.0,
+                        }),
+                        epoch_tdb_s,
                     }
                 }
             };
-            if let Some(r) = spec.radius_km {
-                m.radius_km = r;
+            // Circular keys for a moon on mean elements: the circle through where its
+            // elements put it at the scenario epoch.
+            if spec.has_orbit_keys()
+                && let MoonOrbit::MeanElements(el) = &m.orbit
+            {
+                let (r, v) = el.state_at_tdb(epoch_tdb_s);
+                m.orbit = MoonOrbit::Circular(CircularOrbit::through(
+                    &r,
+                    &v,
+                    el.a_km,
+                    TAU / el.mean_motion_rad_s,
+                ));
             }
-            if let Some(p) = &spec.period {
-                m.period_s = p.seconds;
+            if let MoonOrbit::Circular(c) = &mut m.orbit {
+                if let Some(r) = spec.radius_km {
+                    c.radius_km = r;
+                }
+                if let Some(p) = &spec.period {
+                    c.period_s = p.seconds;
+                }
+                if let Some(i) = spec.inclination_deg {
+                    c.inclination_rad = i.to_radians();
+                }
+                if let Some(o) = spec.raan_deg {
+                    c.raan_rad = o.to_radians();
+                }
+                if let Some(ph) = spec.phase_deg {
+                    c.phase_rad = ph.to_radians();
+                }
             }
-            if let Some(i) = spec.inclination_deg {
-                m.inclination_rad = i.to_radians();
+            if let Some(gm) = spec.gm_km3_s2 {
+                if !(gm.is_finite() && gm > 0.0) {
+                    return fail("gm_km3_s2", format!("must be finite and > 0, got {gm}"));
+                }
+                m.gm_km3_s2 = Some(gm);
             }
-            if let Some(o) = spec.raan_deg {
-                m.raan_rad = o.to_radians();
+            if let Some(r) = spec.mean_radius_km {
+                if !(r.is_finite() && r > 0.0) {
+                    return fail(
+                        "mean_radius_km",
+                        format!("must be finite and > 0 km, got {r}"),
+                    );
+                }
+                m.mean_radius_km = Some(r);
             }
-            if let Some(ph) = spec.phase_deg {
-                m.phase_rad = ph.to_radians();
+            if let Some(h) = spec.min_flyby_altitude_km {
+                if !(h.is_finite() && h >= 0.0) {
+                    return fail(
+                        "min_flyby_altitude_km",
+                        format!("must be finite and >= 0 km (above the moon's surface), got {h}"),
+                    );
+                }
+                m.min_flyby_altitude_km = h;
             }
-            if !(m.radius_km.is_finite() && m.radius_km > body.radius_km) {
-                return fail(
-                    "radius_km",
-                    format!(
-                        "must be finite and above the body's radius {} km, got {}",
-                        body.radius_km, m.radius_km
-                    ),
-                );
-            }
-            if !(m.period_s.is_finite() && m.period_s > 0.0) {
-                return fail(
-                    "period",
-                    format!("must be finite and > 0 s, got {}", m.period_s),
-                );
-            }
-            let circular = body.period_s(m.radius_km);
-            let ratio = m.period_s / circular;
-            if !(1.0 / MOON_PERIOD_FACTOR..=MOON_PERIOD_FACTOR).contains(&ratio) {
-                // Blame the value the table gives (a radius override can make the catalogue
-                // period wrong).
-                let f = if spec.period.is_some() || spec.radius_km.is_none() {
-                    "period"
-                } else {
-                    "radius_km"
-                };
-                return fail(
-                    f,
-                    format!(
-                        "the period {} s must be within a factor {MOON_PERIOD_FACTOR} of a \
-                         circular orbit's at its radius {} km ({} s), the orbit it moves on",
-                        num(m.period_s),
-                        num(m.radius_km),
-                        num(circular.round())
-                    ),
-                );
-            }
-            for (f, v) in [
-                ("inclination_deg", m.inclination_rad),
-                ("raan_deg", m.raan_rad),
-                ("phase_deg", m.phase_rad),
-            ] {
-                if !v.is_finite() {
-                    return fail(f, format!("must be finite, got {v}"));
+            if let MoonOrbit::Circular(c) = &m.orbit {
+                if !(c.radius_km.is_finite() && c.radius_km > body.radius_km) {
+                    return fail(
+                        "radius_km",
+                        format!(
+                            "must be finite and above the body's radius {} km, got {}",
+                            body.radius_km, c.radius_km
+                        ),
+                    );
+                }
+                if !(c.period_s.is_finite() && c.period_s > 0.0) {
+                    return fail(
+                        "period",
+                        format!("must be finite and > 0 s, got {}", c.period_s),
+                    );
+                }
+                let circular = body.period_s(c.radius_km);
+                let ratio = c.period_s / circular;
+                if !(1.0 / MOON_PERIOD_FACTOR..=MOON_PERIOD_FACTOR).contains(&ratio) {
+                    // Blame the value the table gives (a radius override can make the catalogue
+                    // period wrong).
+                    let f = if spec.period.is_some() || spec.radius_km.is_none() {
+                        "period"
+                    } else {
+                        "radius_km"
+                    };
+                    return fail(
+                        f,
+                        format!(
+                            "the period {} s must be within a factor {MOON_PERIOD_FACTOR} of a \
+                             circular orbit's at its radius {} km ({} s), the orbit it moves on",
+                            num(c.period_s),
+                            num(c.radius_km),
+                            num(circular.round())
+                        ),
+                    );
+                }
+                for (f, v) in [
+                    ("inclination_deg", c.inclination_rad),
+                    ("raan_deg", c.raan_rad),
+                    ("phase_deg", c.phase_rad),
+                ] {
+                    if !v.is_finite() {
+                        return fail(f, format!("must be finite, got {v}"));
+                    }
                 }
             }
             match existing {
@@ -327,6 +426,7 @@ impl Scenario {
                 body: &body,
                 moons: &moons,
                 tol_km: options.tol_km,
+                epoch_tdb_s: self.epoch_tdb_s(),
                 spec,
                 index: k,
                 file_index: self.file_index(k),
@@ -343,6 +443,7 @@ impl Scenario {
         }
         Ok(Plan {
             body,
+            epoch_tdb_s: self.epoch_tdb_s(),
             moons,
             options,
             legs,
@@ -354,12 +455,13 @@ impl Scenario {
     /// one bad endpoint does not hide the problems of the legs after it.
     fn leg_times(&self) -> Vec<Result<(f64, f64), Issue>> {
         let mut out: Vec<Result<(f64, f64), Issue>> = Vec::with_capacity(self.legs.len());
+        let epoch = self.epoch_tdb_s();
         for (k, spec) in self.legs.iter().enumerate() {
             let fi = self.file_index(k);
             let issue = |field: &str, m: String| Issue::leg(fi, &spec.name, field, m);
-            let depart = match &spec.depart_epoch {
-                Some(d) if d.seconds.abs() <= MAX_EPOCH_S => Ok(d.seconds),
-                Some(d) => Err(issue("depart_epoch", epoch_range(d.seconds))),
+            let depart = match spec.depart_epoch.as_ref().map(|d| d.offset_s(epoch)) {
+                Some(d) if d.abs() <= MAX_EPOCH_S => Ok(d),
+                Some(d) => Err(issue("depart_epoch", epoch_range(d))),
                 None if fi == 0 => Ok(0.0),
                 None if k > 0 && self.file_index(k - 1) + 1 == fi => match &out[k - 1] {
                     Ok((d, t)) => Ok(d + t),
@@ -391,7 +493,7 @@ impl Scenario {
                         ));
                     }
                     (Some(t), None) => t.seconds,
-                    (None, Some(a)) => a.seconds - d,
+                    (None, Some(a)) => a.offset_s(epoch) - d,
                 };
                 if !(tof.is_finite() && tof > 0.0) {
                     let field = if spec.tof.is_some() {
@@ -456,6 +558,8 @@ struct LegContext<'a> {
     moons: &'a [Moon],
     /// The scenario's convergence tolerance, km.
     tol_km: f64,
+    /// The scenario epoch, TDB s past J2000.
+    epoch_tdb_s: f64,
     spec: &'a LegSpec,
     index: usize,
     file_index: usize,
@@ -507,10 +611,60 @@ impl LegContext<'_> {
         let (depart_epoch_s, tof_s) = self.times.clone()?;
         let arrive_epoch_s = depart_epoch_s + tof_s;
 
-        let departs_from_previous = spec.departure == Endpoint::Previous;
+        let departs_from_previous =
+            matches!(spec.departure, Endpoint::Previous | Endpoint::Flyby { .. });
+        let mut departs_by_flyby = false;
+        let mut warnings = Vec::new();
         let (r0, v_dep) = if departs_from_previous {
-            let prev = self.previous("departure")?;
+            let flyby_field = matches!(spec.departure, Endpoint::Flyby { .. });
+            let prev = self.previous(if flyby_field {
+                "departure.flyby"
+            } else {
+                "departure"
+            })?;
+            if let Endpoint::Flyby {
+                moon,
+                min_altitude_km,
+            } = &spec.departure
+            {
+                let m = self.moon(moon, "departure.flyby")?;
+                if prev.arrival_flyby.as_ref().map(|f| f.moon.name.as_str()) != Some(&m.name) {
+                    return Err(self.issue(
+                        "departure.flyby",
+                        format!(
+                            "a flyby departure continues the previous leg's flyby: that leg must \
+                             arrive with {{ flyby = \"{}\" }}",
+                            m.name
+                        ),
+                    ));
+                }
+                if min_altitude_km.is_some() {
+                    return Err(self.issue(
+                        "departure.min_altitude_km",
+                        "give the flyby's min_altitude_km on the previous leg's arrival",
+                    ));
+                }
+            }
+            departs_by_flyby = prev.arrival_flyby.is_some();
             match &prev.arrival_moon {
+                Some(name) if departs_by_flyby => {
+                    // A flyby has no stay: both legs meet at the moon at one epoch.
+                    if (depart_epoch_s - prev.arrive_epoch_s).abs() > EPOCH_MEET_S {
+                        return Err(self.issue(
+                            "depart_epoch",
+                            format!(
+                                "the flyby of {name} joins two legs at one epoch: the previous \
+                                 leg arrives at {} ({} s past the scenario epoch), this one \
+                                 departs at {} ({} s); drop depart_epoch or make them meet",
+                                utc_text(self.epoch_tdb_s + prev.arrive_epoch_s),
+                                num(prev.arrive_epoch_s),
+                                utc_text(self.epoch_tdb_s + depart_epoch_s),
+                                num(depart_epoch_s)
+                            ),
+                        ));
+                    }
+                    (prev.rf, prev.arrival_velocity)
+                }
                 Some(name) => {
                     if depart_epoch_s < prev.arrive_epoch_s {
                         return Err(self.issue(
@@ -521,7 +675,9 @@ impl LegContext<'_> {
                             ),
                         ));
                     }
-                    let (r, v) = self.moon(name, "departure")?.state_at(depart_epoch_s);
+                    let m = self.moon(name, "departure.moon")?;
+                    self.validity(m, depart_epoch_s, "departure", &mut warnings);
+                    let (r, v) = m.state_at(depart_epoch_s);
                     (r, Some(v))
                 }
                 None => {
@@ -538,14 +694,38 @@ impl LegContext<'_> {
                 }
             }
         } else {
-            self.point(&spec.departure, "departure", depart_epoch_s)?
+            if let Some((Ok(prev), fi)) = self.previous
+                && fi + 1 == self.file_index
+                && let Some(f) = &prev.arrival_flyby
+            {
+                return Err(self.issue(
+                    "departure",
+                    format!(
+                        "the previous leg ends with a flyby of {}: this leg departs from it, as \
+                         \"previous\" or {{ flyby = \"{}\" }}",
+                        f.moon.name, f.moon.name
+                    ),
+                ));
+            }
+            self.point(&spec.departure, "departure", depart_epoch_s, &mut warnings)?
         };
         if spec.arrival == Endpoint::Previous {
             return Err(self.issue("arrival", "\"previous\" is only allowed as a departure"));
         }
-        let (rf, v_arr) = self.point(&spec.arrival, "arrival", arrive_epoch_s)?;
+        let (rf, v_arr) = self.point(&spec.arrival, "arrival", arrive_epoch_s, &mut warnings)?;
         let arrival_moon = match &spec.arrival {
-            Endpoint::Moon(m) => Some(self.moon(m, "arrival")?.name.clone()),
+            Endpoint::Moon(m) => Some(self.moon(m, "arrival.moon")?.name.clone()),
+            Endpoint::Flyby { moon, .. } => Some(self.moon(moon, "arrival.flyby")?.name.clone()),
+            _ => None,
+        };
+        let arrival_flyby = match &spec.arrival {
+            Endpoint::Flyby {
+                moon,
+                min_altitude_km,
+            } => Some(FlybySite {
+                moon: self.flyby_moon(moon, *min_altitude_km)?,
+                moon_velocity: v_arr.unwrap_or_default(),
+            }),
             _ => None,
         };
 
@@ -634,6 +814,11 @@ impl LegContext<'_> {
             arrival_velocity: v_arr,
             departs_from_previous,
             arrival_moon,
+            arrival_flyby,
+            departs_by_flyby,
+            depart_tdb_s: self.epoch_tdb_s + depart_epoch_s,
+            arrive_tdb_s: self.epoch_tdb_s + arrive_epoch_s,
+            warnings,
             variants,
             infeasible,
         })
@@ -709,6 +894,60 @@ impl LegContext<'_> {
         self.issue(field, message)
     }
 
+    /// A warning when a moon on mean elements is used further than their validity from their
+    /// epoch.
+    fn validity(&self, m: &Moon, epoch_s: f64, field: &str, warnings: &mut Vec<Issue>) {
+        if let MoonOrbit::MeanElements(el) = &m.orbit {
+            let years = el.years_from_epoch(self.epoch_tdb_s + epoch_s);
+            if years.abs() > VALIDITY_YEARS {
+                warnings.push(self.issue(
+                    field,
+                    format!(
+                        "{} at {} is {:.0} years from its mean elements' epoch ({}); they are \
+                         trusted to {VALIDITY_YEARS} years (the tables state no span), so its \
+                         position is only indicative",
+                        m.name,
+                        utc_text(self.epoch_tdb_s + epoch_s),
+                        years.abs(),
+                        el.source
+                    ),
+                ));
+            }
+        }
+    }
+
+    /// The moon of an arrival flyby, with its mass, size and lowest altitude.
+    fn flyby_moon(&self, name: &str, min_altitude_km: Option<f64>) -> Result<FlybyMoon, Issue> {
+        let m = self.moon(name, "arrival.flyby")?;
+        let (Some(gm), Some(radius)) = (m.gm_km3_s2, m.mean_radius_km) else {
+            return Err(self.issue(
+                "arrival.flyby",
+                format!(
+                    "a flyby needs the moon's mass and size: give gm_km3_s2 and mean_radius_km \
+                     for {} in its [[moons]] table",
+                    m.name
+                ),
+            ));
+        };
+        let min_altitude_km = min_altitude_km.unwrap_or(m.min_flyby_altitude_km);
+        if !(min_altitude_km.is_finite() && min_altitude_km >= 0.0) {
+            return Err(self.issue(
+                "arrival.min_altitude_km",
+                format!(
+                    "must be finite and >= 0 km (above {}'s surface), got {}",
+                    m.name,
+                    num(min_altitude_km)
+                ),
+            ));
+        }
+        Ok(FlybyMoon {
+            name: m.name.clone(),
+            gm_km3_s2: gm,
+            mean_radius_km: radius,
+            min_altitude_km,
+        })
+    }
+
     fn moon(&self, name: &str, field: &str) -> Result<&Moon, Issue> {
         self.moons
             .iter()
@@ -716,7 +955,7 @@ impl LegContext<'_> {
             .ok_or_else(|| {
                 let known: Vec<&str> = self.moons.iter().map(|m| m.name.as_str()).collect();
                 self.issue(
-                    &format!("{field}.moon"),
+                    field,
                     format!(
                         "{} has no moon '{name}'; its moons: {}",
                         self.body.name,
@@ -731,11 +970,24 @@ impl LegContext<'_> {
     }
 
     /// The position (and orbit velocity) of an endpoint at `epoch_s`.
-    fn point(&self, e: &Endpoint, field: &str, epoch_s: f64) -> Result<Point, Issue> {
+    fn point(
+        &self,
+        e: &Endpoint,
+        field: &str,
+        epoch_s: f64,
+        warnings: &mut Vec<Issue>,
+    ) -> Result<Point, Issue> {
         let (r, v) = match e {
             Endpoint::Previous => unreachable!("handled by the caller"),
-            Endpoint::Moon(name) => {
-                let (r, v) = self.moon(name, field)?.state_at(epoch_s);
+            Endpoint::Moon(name) | Endpoint::Flyby { moon: name, .. } => {
+                let sub = if matches!(e, Endpoint::Moon(_)) {
+                    "moon"
+                } else {
+                    "flyby"
+                };
+                let m = self.moon(name, &format!("{field}.{sub}"))?;
+                self.validity(m, epoch_s, field, warnings);
+                let (r, v) = m.state_at(epoch_s);
                 (r, Some(v))
             }
             Endpoint::Position { position, velocity } => {
@@ -766,6 +1018,7 @@ impl LegContext<'_> {
             let sub = match e {
                 Endpoint::Position { .. } => format!("{field}.position"),
                 Endpoint::Moon(_) => format!("{field}.moon"),
+                Endpoint::Flyby { .. } => format!("{field}.flyby"),
                 _ => field.to_string(),
             };
             return Err(self.issue(

@@ -1,6 +1,7 @@
 //! The serialized form of a solved leg (`run --json`'s `legs`), built on
 //! [`SolutionReport`] so a variant carries the same keys as `solve --json`.
 
+use super::time::utc_text;
 use super::tour::{LegResult, VariantResult};
 use crate::kepler::Branch;
 use crate::solve::{Method, SolutionReport};
@@ -51,6 +52,9 @@ pub struct LegReport<'a> {
     pub index: usize,
     pub name: &'a str,
     pub method: Method,
+    /// Departure and arrival as UTC dates.
+    pub depart_utc: String,
+    pub arrive_utc: String,
     pub variants: Vec<VariantReport<'a>>,
     pub best: Option<usize>,
 }
@@ -64,6 +68,8 @@ impl<'a> From<&'a LegResult> for LegReport<'a> {
             index: r.index,
             name: &r.name,
             method: r.method,
+            depart_utc: utc_text(r.links.depart_tdb_s),
+            arrive_utc: utc_text(r.links.arrive_tdb_s),
             variants: r.variants.iter().map(VariantReport::from).collect(),
             best,
         }

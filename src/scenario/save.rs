@@ -57,6 +57,9 @@ impl Scenario {
                 error: e.to_string(),
             })?
         );
+        if let Some(e) = &self.epoch {
+            s += &format!("epoch = {}\n", toml::Value::String(e.text.clone()));
+        }
         if !self.solver.is_default() {
             s += "\n[solver]\n";
             s += &key_values("solver", &self.solver)?;

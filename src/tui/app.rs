@@ -105,10 +105,7 @@ impl LegSummary {
     pub fn of(spec: &LegSpec) -> LegSummary {
         let tof = match (&spec.tof, &spec.arrive_epoch) {
             (Some(t), _) => t.text.clone().unwrap_or_else(|| format!("{} s", t.seconds)),
-            (None, Some(a)) => format!(
-                "→{}",
-                a.text.clone().unwrap_or_else(|| format!("{} s", a.seconds))
-            ),
+            (None, Some(a)) => format!("→{a}"),
             (None, None) => "?".into(),
         };
         let revs = match spec.revs {
@@ -135,6 +132,7 @@ pub fn endpoint_label(e: &Endpoint) -> String {
     match e {
         Endpoint::Previous => "previous".into(),
         Endpoint::Moon(m) => m.clone(),
+        Endpoint::Flyby { moon, .. } => format!("{moon} flyby"),
         Endpoint::Position { velocity: None, .. } => "point".into(),
         Endpoint::Position { .. } => "point+v".into(),
         Endpoint::Elements(_) => "orbit".into(),
