@@ -5,7 +5,7 @@
 use j2lambert::reference;
 
 use j2lambert::learn::library::ModelLibrary;
-use j2lambert::scenario::moons::builtin_moons;
+use j2lambert::scenario::moons::{MoonOrbit, builtin_moons};
 use j2lambert::scenario::plan::Plan;
 use j2lambert::scenario::shipped::{SHIPPED, origin};
 use j2lambert::scenario::tour::{solve_tour, tour_total};
@@ -495,7 +495,10 @@ tof = "2 d"
     let body = sc.resolve_body().unwrap();
     let moons = sc.resolve_moons(&body).unwrap();
     let rhea = moons.iter().find(|m| m.name == "Rhea").unwrap();
-    assert!((rhea.phase_rad - 150f64.to_radians()).abs() < 1e-15);
+    let MoonOrbit::Circular(c) = &rhea.orbit else {
+        panic!("Rhea is on the circular model")
+    };
+    assert!((c.phase_rad - 150f64.to_radians()).abs() < 1e-15);
     assert!(moons.iter().any(|m| m.name == "Dione"));
     assert!(sc.plan().unwrap().legs[0].is_ok());
     let bad = text.replace("radius_km = 377396.0\n", "");

@@ -578,7 +578,9 @@ mod tests {
             ("mars", "Phobos"),
             ("saturn", "Titan"),
         ] {
-            let m = moon(body, name, 1e9);
+            // A scenario epoch near J2000, so that 1 s steps are not lost to the rounding of
+            // the TDB count (its ulp is 1e-7 s at 1e9 s).
+            let m = moon(body, name, 1e6);
             let (_, v) = m.state_at(1000.0);
             let h = 1.0;
             let (rp, _) = m.state_at(1000.0 + h);

@@ -316,10 +316,11 @@ mod tests {
         // minus TDB - TT of about -0.00001 s on that day).
         let j2000 = Date::parse("2000-01-01T11:58:55.816Z").unwrap();
         assert!(j2000.tdb_s.abs() < 2e-3, "{}", j2000.tdb_s);
-        // 2031-07-04T12:00:00Z: 11507 days after 2000-01-01T12:00 UTC, plus TDB - UTC
-        // = 37 s + 32.184 s (the leap seconds to 2017; none known after), +-1.7 ms.
+        // 2031-07-04T12:00:00Z is 11507 days after 2000-01-01T12:00 UTC; in TDB it reads
+        // 12:00:00 + TDB - UTC = 37 s (the leap seconds to 2017; none known after) + 32.184 s
+        // (+-1.7 ms), and J2000 TDB is 12:00:00 TDB.
         let d = Date::parse("2031-07-04T12:00:00Z").unwrap();
-        let expected = 11_507.0 * 86_400.0 + 37.0 + 32.184 - (32.0 + 32.184);
+        let expected = 11_507.0 * 86_400.0 + 37.0 + 32.184;
         assert!(
             (d.tdb_s - expected).abs() < 2e-3,
             "{} vs {expected}",
@@ -332,7 +333,8 @@ mod tests {
         );
         assert_eq!(Date::parse("2031-07-04T12:00").unwrap().tdb_s, d.tdb_s);
         let midnight = Date::parse("2031-07-04").unwrap();
-        assert!((d.tdb_s - midnight.tdb_s - 43_200.0).abs() < 1e-6);
+        // 12 h of UTC, plus what TDB - TT's 1.7 ms yearly term moves in half a day (~1e-5 s).
+        assert!((d.tdb_s - midnight.tdb_s - 43_200.0).abs() < 1e-4);
         let frac = Date::parse("2031-07-04T12:00:00.25Z").unwrap();
         assert!((frac.tdb_s - d.tdb_s - 0.25).abs() < 1e-6);
     }
