@@ -552,8 +552,167 @@ fn the_readme_example_scenario_is_valid() {
         .expect("a toml block");
     let loaded = parse(block);
     assert!(loaded.issues.is_empty(), "{:?}", loaded.issues);
-    assert_eq!(loaded.scenario.legs.len(), 3);
+    assert_eq!(loaded.scenario.legs.len(), 4);
     let plan = loaded.scenario.plan().unwrap();
     let problems: Vec<String> = plan.issues().map(|i| i.to_string()).collect();
     assert!(problems.is_empty(), "{problems:?}");
+}
+
+/// A Jovian scenario with a date epoch and two flybys; `extra` replaces nothing when empty.
+const FLYBY_TOUR: &str = r#"
+name = "flybys"
+body = "jupiter"
+epoch = "2031-07-04T12:00:00Z"
+
+[[legs]]
+name = "Ganymede to Callisto"
+departure = { moon = "Ganymede" }
+arrival = { flyby = "Callisto" }
+tof = "6 d"
+
+[[legs]]
+name = "Callisto to Ganymede"
+departure = "previous"
+arrival = { flyby = "Ganymede", min_altitude_km = 200 }
+tof = "7 d"
+
+[[legs]]
+name = "Ganymede to Europa"
+departure = { flyby = "Ganymede" }
+arrival = { moon = "Europa" }
+arrive_epoch = "2031-07-20T00:00:00Z"
+"#;
+
+#[test]
+fn a_flyby_tour_adds_first_departure_flybys_and_final_arrival() {
+    use j2lambert::scenario::flyby::flyby;
+    let plan = plan_of(FLYBY_TOUR);
+    let legs: Vec<_> = plan.legs.iter().map(|l| l.as_ref().unwrap()).collect();
+    // Dates: the epoch, 6 d and 13 d later, and the last leg's arrival date.
+    assert_eq!(legs[1].depart_epoch_s, 6.0 * 86_400.0);
+    // 15.5 d of UTC, plus what TDB - TT's periodic term moves in that time (~1e-4 s).
+    assert!((legs[2].arrive_epoch_s - 15.5 * 86_400.0).abs() < 1e-3);
+    assert!(legs[1].departs_by_flyby && legs[2].departs_by_flyby && !legs[0].departs_by_flyby);
+    let site = legs[1].arrival_flyby.as_ref().unwrap();
+    assert_eq!(site.moon.min_altitude_km, 200.0);
+    assert_eq!(site.moon.gm_km3_s2, 9_887.820);
+    let results = solve_sn(&plan);
+    let total = tour_total(Method::Sn, &results);
+    assert_eq!(total.converged_legs, 3);
+    assert_eq!(total.flybys.len(), 2);
+    // Each term recomputed from the chosen variants.
+    let pick = |k: usize| {
+        let v = &results[k].variants[total.chosen[k].unwrap()];
+        v.solution.as_ref().unwrap()
+    };
+    let (_, vg) = plan
+        .moons
+        .iter()
+        .find(|m| m.name == "Ganymede")
+        .unwrap()
+        .state_at(0.0);
+    assert!((total.dv_first_departure_km_s.unwrap() - (pick(0).v0 - vg).norm()).abs() < 1e-12);
+    let f = flyby(
+        &site.moon,
+        &(pick(1).vf - site.moon_velocity),
+        &(pick(2).v0 - site.moon_velocity),
+    );
+    assert_eq!(total.flybys[1].flyby, f);
+    let sum: f64 = total.flybys.iter().map(|f| f.flyby.dv_km_s).sum();
+    assert!((total.dv_flybys_km_s - sum).abs() < 1e-12);
+    assert_eq!(total.dv_stops_km_s, 0.0);
+    let expected =
+        total.dv_first_departure_km_s.unwrap() + sum + total.dv_final_arrival_km_s.unwrap();
+    assert!((total.dv_total_km_s - expected).abs() < 1e-12);
+    // No burn of their own at the flyby ends.
+    assert!(
+        results[1]
+            .variants
+            .iter()
+            .all(|v| v.dv_total_km_s.is_none())
+    );
+    assert_eq!(
+        results[1].best().map(|b| b as *const _),
+        Some(&results[1].variants[total.chosen[1].unwrap()] as *const _)
+    );
+}
+
+#[test]
+fn bad_flybys_and_dates_are_named_errors_and_the_other_legs_plan() {
+    // A moon Jupiter does not have.
+    let plan = plan_of(&FLYBY_TOUR.replace("{ flyby = \"Callisto\" }", "{ flyby = \"Titan\" }"));
+    let i = leg_issue(&plan, 0);
+    assert_eq!(i.field, "arrival.flyby");
+    assert!(i.message.contains("has no moon 'Titan'"), "{i}");
+    // A negative minimum altitude.
+    let plan = plan_of(&FLYBY_TOUR.replace("min_altitude_km = 200", "min_altitude_km = -5"));
+    let i = leg_issue(&plan, 1);
+    assert_eq!(i.field, "arrival.min_altitude_km");
+    assert!(i.message.contains(">= 0 km"), "{i}");
+    assert!(plan.legs[0].is_ok());
+    // Epochs that do not meet at a flyby, located in the file.
+    let text = FLYBY_TOUR.replace(
+        "departure = { flyby = \"Ganymede\" }",
+        "departure = { flyby = \"Ganymede\" }\ndepart_epoch = \"13.5 d\"",
+    );
+    let loaded = parse(&text);
+    let plan = loaded.plan().unwrap();
+    let i = leg_issue(&plan, 2);
+    assert_eq!(i.field, "depart_epoch");
+    assert!(i.message.contains("joins two legs at one epoch"), "{i}");
+    assert!(i.to_string().starts_with("test.toml:"), "{i}");
+    assert!(plan.legs[0].is_ok() && plan.legs[1].is_ok());
+    // A flyby departure after a leg that does not end with that flyby.
+    let plan = plan_of(&FLYBY_TOUR.replace(
+        "{ flyby = \"Ganymede\", min_altitude_km = 200 }",
+        "{ moon = \"Ganymede\" }",
+    ));
+    assert_eq!(leg_issue(&plan, 2).field, "departure.flyby");
+    // A date that does not parse: the leg is rejected with its line, the others load.
+    let loaded = parse(&FLYBY_TOUR.replace("2031-07-20T00:00:00Z", "2031-07-32T00:00:00Z"));
+    assert_eq!(loaded.issues.len(), 1);
+    let i = &loaded.issues[0];
+    assert!(i.message.contains("not a calendar date"), "{i}");
+    assert!(i.to_string().contains("leg 3"), "{i}");
+    assert_eq!(loaded.scenario.legs.len(), 2);
+    // A bad scenario epoch stops the load with its position.
+    let e = Scenario::parse(
+        &FLYBY_TOUR.replace("2031-07-04T12:00:00Z", "July 4th"),
+        "t.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("t.toml:4:") && e.contains("not an ISO 8601 UTC date"),
+        "{e}"
+    );
+}
+
+#[test]
+fn an_epoch_far_from_the_mean_elements_epoch_is_a_warning() {
+    let text = FLYBY_TOUR
+        .replace("2031-07-04T12:00:00Z", "2150-01-01T00:00:00Z")
+        .replace("arrive_epoch = \"2031-07-20T00:00:00Z\"", "tof = \"2.5 d\"");
+    let plan = plan_of(&text);
+    assert_eq!(plan.issues().count(), 0);
+    let w: Vec<String> = plan.warnings().map(|w| w.to_string()).collect();
+    assert!(!w.is_empty());
+    assert!(
+        w[0].contains("years from its mean elements' epoch"),
+        "{w:?}"
+    );
+}
+
+#[test]
+fn dates_and_flybys_survive_save_and_load() {
+    let loaded = parse(FLYBY_TOUR);
+    let text = loaded.scenario.to_toml().unwrap();
+    assert!(text.contains("epoch = \"2031-07-04T12:00:00Z\""), "{text}");
+    assert!(text.contains("flyby = \"Ganymede\""), "{text}");
+    let again = parse(&text);
+    assert_eq!(again.scenario, loaded.scenario);
+    assert_eq!(
+        again.scenario.plan().unwrap(),
+        loaded.scenario.plan().unwrap()
+    );
 }
