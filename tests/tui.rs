@@ -373,6 +373,11 @@ fn snapshot_file_that_fails_to_open_changes_nothing() {
     a.update(Event::Opened("tours/bad.toml".into(), Err(err)));
     insta::assert_snapshot!(screen(&mut a, 80, 24));
     a.update(Event::char('z'));
+    assert!(
+        matches!(a.popup, Some(Popup::Error { .. })),
+        "z does nothing"
+    );
+    a.update(key(KeyCode::Esc));
     assert_eq!(a.popup, None);
     assert_eq!(a.scenario, jovian().scenario);
     assert_eq!(a.results, before, "nothing solved is lost");
@@ -501,7 +506,8 @@ fn results_follow_their_leg_through_reorder_duplicate_and_delete() {
     assert!(a.dirty);
     a.update(Event::char('q'));
     assert!(!a.should_quit, "unsaved changes: q asks first");
-    a.update(Event::char('q'));
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+    a.update(Event::char('y'));
     assert!(a.should_quit);
 }
 
@@ -511,6 +517,9 @@ fn picking_a_body_replans_every_leg() {
     a.set_focus(Pane::Bodies);
     a.update(key(KeyCode::Down)); // earth
     a.update(key(KeyCode::Enter));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter", "Enter only asks");
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+    a.update(Event::char('y'));
     assert_eq!(a.body.as_ref().unwrap().name, "earth");
     assert!(
         a.legs.iter().all(|l| l.planned.is_err()),
@@ -1115,13 +1124,18 @@ fn keys_cycle_panes_and_plots_move_and_delete_legs_and_close_popups() {
     assert_eq!(a.popup, Some(Popup::Help));
     a.update(key(KeyCode::Esc));
 
-    // An error closes on any key, which does nothing else; Ctrl-C quits from any popup.
+    // An error closes on Esc or Enter only; other keys do nothing (the popup stays);
+    // Ctrl-C quits from any popup when nothing is unsaved.
     a.popup = Some(Popup::Error {
         title: "t".into(),
         text: "x".into(),
     });
     let effects = a.update(Event::char('r'));
-    assert!(effects.is_empty() && a.running.is_none() && a.popup.is_none());
+    assert!(effects.is_empty() && a.running.is_none());
+    assert!(matches!(a.popup, Some(Popup::Error { .. })));
+    a.update(key(KeyCode::Enter));
+    assert!(a.popup.is_none());
+    a.dirty = false;
     a.update(Event::char('o'));
     let effects = a.update(Event::ctrl('c'));
     assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
@@ -1154,4 +1168,286 @@ fn results_say_impact_and_wrong_family_in_the_conv_column() {
     assert!(row("fast").contains(" imp "), "{text}");
     assert!(row("dnn").contains(" fam "), "{text}");
     assert!(row("sn").contains(" yes "), "{text}");
+}
+
+// ---- keys that must not destroy or swallow -------------------------------------------
+
+#[test]
+fn an_error_popup_takes_only_its_own_keys_and_passes_nothing_through() {
+    let mut a = solved_app();
+    let before = (a.scenario.clone(), a.results.clone());
+    a.update(Event::Opened(
+        "tours/missing.toml".into(),
+        Err("no scenario 'tours/missing.toml'".into()),
+    ));
+    for c in [
+        'a', 's', 'r', 'R', 'x', 'x', 'd', 'q', 'b', 'u', 'n', 'o', ' ',
+    ] {
+        let effects = a.update(Event::char(c));
+        assert!(effects.is_empty(), "{c}: {effects:?}");
+        assert!(
+            matches!(a.popup, Some(Popup::Error { .. })),
+            "{c} closed it"
+        );
+    }
+    a.update(key(KeyCode::Tab));
+    a.update(key(KeyCode::Down));
+    assert!(matches!(a.popup, Some(Popup::Error { .. })));
+    assert!(!a.dirty && a.running.is_none() && !a.should_quit);
+    assert_eq!((a.scenario.clone(), a.results.clone()), before);
+    // Its own key closes it and does nothing else; the next key is a command again.
+    let effects = a.update(key(KeyCode::Enter));
+    assert!(effects.is_empty() && a.popup.is_none());
+    assert_eq!(a.scenario, before.0, "Enter did not edit a leg");
+    a.update(Event::char('a'));
+    assert_eq!(a.legs.len(), 5);
+}
+
+#[test]
+fn ctrl_c_with_unsaved_changes_asks_like_q() {
+    let mut a = app();
+    let effects = a.update(Event::ctrl('c'));
+    assert!(a.should_quit, "nothing unsaved: quits at once");
+    assert!(matches!(effects[..], [Effect::Cancel, Effect::Quit]));
+
+    let mut a = app();
+    a.update(Event::char('a'));
+    assert!(a.dirty);
+    for no in [Event::char('n'), key(KeyCode::Esc)] {
+        let effects = a.update(Event::ctrl('c'));
+        assert!(effects.is_empty() && !a.should_quit);
+        assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+        a.update(Event::char('r')); // not its key: nothing
+        assert!(a.running.is_none() && a.popup.is_some());
+        a.update(no);
+        assert!(!a.should_quit && a.popup.is_none());
+    }
+    // From inside another popup too; a second Ctrl-C answers yes.
+    a.update(key(KeyCode::Enter)); // the edit form
+    a.update(Event::ctrl('c'));
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })) && !a.should_quit);
+    let effects = a.update(Event::ctrl('c'));
+    assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
+    let mut b = app();
+    b.update(Event::char('a'));
+    b.update(Event::char('q'));
+    b.update(Event::char('y'));
+    assert!(b.should_quit);
+}
+
+#[test]
+fn switching_the_body_asks_first_and_undo_switches_back() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Bodies);
+    a.update(key(KeyCode::Down));
+    a.update(key(KeyCode::Enter));
+    let Some(Popup::Confirm { title, .. }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(title.contains("earth"), "{title}");
+    a.update(key(KeyCode::Esc));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter");
+    assert!(!a.dirty);
+    a.update(key(KeyCode::Enter));
+    a.update(Event::char('y'));
+    assert_eq!(a.body.as_ref().unwrap().name, "earth");
+    a.update(Event::char('u'));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter");
+    assert!(a.legs.iter().all(|l| l.planned.is_ok()));
+    assert!(!a.dirty, "back to the file as loaded");
+    assert!(
+        a.legs.iter().all(|l| !a.is_stale(l)),
+        "the old results fit the old body again"
+    );
+}
+
+#[test]
+fn undo_and_redo_every_edit_a_hundred_deep() {
+    let mut a = solved_app();
+    let original = a.scenario.clone();
+    let ids: Vec<u64> = a.legs.iter().map(|l| l.id).collect();
+    // Delete leg 2 (and its results), then undo: it is back, with its id and results.
+    a.leg_sel = 1;
+    a.update(Event::char('x'));
+    a.update(Event::char('x'));
+    assert_eq!(a.legs.len(), 3);
+    a.update(Event::char('u'));
+    assert_eq!(a.legs.len(), 4);
+    assert_eq!(a.scenario, original);
+    assert_eq!(a.legs.iter().map(|l| l.id).collect::<Vec<_>>(), ids);
+    assert!(a.results.contains_key(&ids[1]));
+    assert!(a.legs.iter().all(|l| !a.is_stale(l)));
+    assert!(!a.dirty);
+    a.update(Event::ctrl('r'));
+    assert_eq!(a.legs.len(), 3);
+    assert!(a.dirty);
+    a.update(Event::char('u'));
+
+    // Rename, edit, move, add: each undone in turn.
+    a.update(Event::char('n'));
+    a.update(Event::ctrl('u'));
+    typed(&mut a, "Renamed tour");
+    a.update(key(KeyCode::Enter));
+    assert_eq!(a.scenario.name, "Renamed tour");
+    a.leg_sel = 0;
+    a.update(key(KeyCode::Enter));
+    for _ in 0..4 {
+        a.update(key(KeyCode::Down));
+    }
+    a.update(Event::ctrl('u'));
+    typed(&mut a, "3 d");
+    a.update(Event::ctrl('s'));
+    assert_eq!(
+        a.scenario.legs[0].tof.as_ref().unwrap().seconds,
+        3.0 * 86400.0
+    );
+    a.update(Event::char('J'));
+    a.update(Event::char('d'));
+    assert_eq!(a.legs.len(), 5);
+    for _ in 0..4 {
+        a.update(Event::char('u'));
+    }
+    assert_eq!(a.scenario, original);
+    assert!(!a.dirty);
+    a.update(Event::char('u'));
+    assert_eq!(a.notice.as_ref().unwrap().text, "nothing to undo");
+
+    // 120 edits, all undone.
+    for _ in 0..120 {
+        a.update(Event::char('a'));
+    }
+    assert_eq!(a.legs.len(), 124);
+    for _ in 0..120 {
+        a.update(Event::char('u'));
+    }
+    assert_eq!(a.scenario, original);
+    assert_eq!(a.legs.iter().map(|l| l.id).collect::<Vec<_>>(), ids);
+}
+
+/// Runs `steps` through the real run loop and runner (file effects and all).
+fn drive(a: &mut App, steps: Vec<Step>) -> Terminal<TestBackend> {
+    let (tx, rx) = channel();
+    let mut worker = spawn_worker(library(), tx);
+    let mut term = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    let mut script = Script {
+        steps: steps.into(),
+        worker: rx,
+    };
+    run_loop(
+        &mut term,
+        a,
+        &mut script,
+        &mut Runner {
+            worker: &mut worker,
+        },
+        &|| Duration::from_secs(1),
+    )
+    .unwrap();
+    term
+}
+
+fn ev(e: Event) -> Step {
+    Step::Ev(e)
+}
+
+#[test]
+fn open_accepts_a_shipped_name_and_tab_completes_it() {
+    let mut a = app();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys("saturn-ti"));
+    steps.push(ev(key(KeyCode::Tab)));
+    let term = drive(&mut a, steps);
+    let Some(Popup::Prompt(p)) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert_eq!(
+        p.input.text, "saturn-titan",
+        "Tab completed the shipped name"
+    );
+    assert!(buffer_text(term.backend().buffer()).contains("Tab completes"));
+    drive(&mut a, vec![ev(key(KeyCode::Enter))]);
+    assert_eq!(a.popup, None, "{:?}", a.notice);
+    assert_eq!(a.source, Source::Shipped("saturn-titan".into()));
+    assert_eq!(a.body.as_ref().unwrap().name, "saturn");
+
+    // A path that is not there: an error that names it; nothing changes.
+    let before = a.scenario.clone();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys("no/such/tour.toml"));
+    steps.push(ev(key(KeyCode::Enter)));
+    drive(&mut a, steps);
+    let Some(Popup::Error { title, text }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(title.contains("no/such/tour.toml"), "{title}");
+    assert!(
+        text.contains("saturn-titan"),
+        "lists the shipped names: {text}"
+    );
+    assert_eq!(a.scenario, before);
+}
+
+#[test]
+fn tab_completes_file_names_and_lists_the_choices() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in ["tour-one.toml", "tour-two.toml", "notes.txt"] {
+        std::fs::write(dir.path().join(n), shipped::DEFAULT).unwrap();
+    }
+    let base = dir.path().display().to_string();
+    let mut a = app();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys(&format!("{base}/t")));
+    steps.push(ev(key(KeyCode::Tab)));
+    let term = drive(&mut a, steps);
+    let Some(Popup::Prompt(p)) = &a.popup else {
+        panic!()
+    };
+    assert_eq!(p.input.text, format!("{base}/tour-"));
+    assert_eq!(p.candidates.len(), 2);
+    let text = buffer_text(term.backend().buffer());
+    assert!(text.contains("tour-two.toml"), "{text}");
+    let mut steps = keys("o");
+    steps.push(ev(key(KeyCode::Tab)));
+    steps.push(ev(key(KeyCode::Enter)));
+    drive(&mut a, steps);
+    assert_eq!(a.source, Source::File(dir.path().join("tour-one.toml")));
+}
+
+#[test]
+fn saving_over_the_default_tour_or_another_file_asks_first() {
+    let home = tempfile::tempdir().unwrap();
+    let user = home.path().join("scenarios");
+    let mut a = app();
+    a.user_scenario_dir = Some(user.clone());
+    a.update(Event::char('a'));
+    // s on a shipped scenario suggests the user directory's jovian-tour.toml: asks.
+    let term = drive(&mut a, vec![ev(Event::char('s')), ev(key(KeyCode::Enter))]);
+    let Some(Popup::Confirm { text, .. }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(text.contains("opens at start"), "{text}");
+    assert!(buffer_text(term.backend().buffer()).contains("y or Enter yes"));
+    drive(&mut a, vec![ev(Event::char('n'))]);
+    assert!(!user.join("jovian-tour.toml").exists(), "n: nothing saved");
+    assert!(a.dirty);
+    drive(
+        &mut a,
+        vec![
+            ev(Event::char('s')),
+            ev(key(KeyCode::Enter)),
+            ev(Event::char('y')),
+        ],
+    );
+    assert!(user.join("jovian-tour.toml").exists());
+    assert!(!a.dirty);
+    // Save as over a file the scenario did not come from: asks; the file is untouched on n.
+    let other = home.path().join("mine.toml");
+    std::fs::write(&other, "precious").unwrap();
+    let mut steps = vec![ev(Event::char('S')), ev(Event::ctrl('u'))];
+    steps.extend(keys(other.to_str().unwrap()));
+    steps.push(ev(key(KeyCode::Enter)));
+    steps.push(ev(Event::char('n')));
+    drive(&mut a, steps);
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "precious");
+    assert_eq!(a.source, Source::File(user.join("jovian-tour.toml")));
 }

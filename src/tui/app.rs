@@ -11,9 +11,11 @@
 
 use super::event::Event;
 use super::form::EditForm;
+use super::history::History;
 use super::input::TextInput;
 use super::keys::{self, Action, Context};
 pub use super::pane::{Pane, PlotKind};
+pub use super::source::Source;
 use super::theme::Theme;
 use super::worker::{Job, JobId, SolveItem, TrajectorySet, WorkerMsg, bench_config};
 use crate::bench;
@@ -49,13 +51,38 @@ pub struct Notice {
 pub enum PromptKind {
     Open,
     SaveAs,
+    /// The scenario's name.
+    Rename,
 }
 
-/// A one-line prompt (a path to open or save to).
+/// A one-line prompt (a path to open or save to, a name).
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Prompt {
     pub kind: PromptKind,
     pub input: TextInput,
+    /// What the last Tab found for the text (when it was more than one).
+    pub candidates: Vec<String>,
+}
+
+impl Prompt {
+    pub fn new(kind: PromptKind, text: impl Into<String>) -> Prompt {
+        Prompt {
+            kind,
+            input: TextInput::new(text),
+            candidates: Vec::new(),
+        }
+    }
+}
+
+/// What a yes to a question does.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Pending {
+    /// Quit without saving.
+    Quit,
+    /// Make body row `k` of the Bodies pane the scenario's body.
+    PickBody(usize),
+    /// Save to this path, replacing what is there.
+    Save(PathBuf),
 }
 
 /// A window over the panes.
@@ -69,15 +96,12 @@ pub enum Popup {
     Edit(Box<EditForm>),
     /// An error that needs reading (a file that failed to load or save).
     Error { title: String, text: String },
-}
-
-/// Where the scenario came from, so that `s` saves to the right place.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Source {
-    /// A file.
-    File(PathBuf),
-    /// A scenario built into the binary (scenarios/<stem>.toml); saving asks for a path.
-    Shipped(String),
+    /// A yes / no question; yes does `on_yes`.
+    Confirm {
+        title: String,
+        text: String,
+        on_yes: Pending,
+    },
 }
 
 /// One leg of the scenario as the app tracks it: a stable id, a revision bumped by each edit,
@@ -178,10 +202,20 @@ pub enum Effect {
     Start(JobId, Box<Job>),
     /// Cancel the running job.
     Cancel,
-    /// Load a scenario file and answer with [`Event::Opened`].
-    Open(PathBuf),
-    /// Save this scenario to a file and answer with [`Event::Saved`].
-    Save(PathBuf, Box<Scenario>),
+    /// Load a scenario as the command line names one (a path, a file of the user scenario
+    /// directory, a shipped name) and answer with [`Event::Opened`].
+    Open(String),
+    /// Save this scenario to a file and answer with [`Event::Saved`]; unless `replace`, a file
+    /// already there (other than the scenario's own) is left alone and answered with
+    /// [`Event::WouldReplace`].
+    Save {
+        path: PathBuf,
+        scenario: Box<Scenario>,
+        replace: bool,
+    },
+    /// List the file names the prompt's text can complete to; answer with
+    /// [`Event::Completed`].
+    Complete(String),
     /// Leave.
     Quit,
 }
@@ -192,6 +226,16 @@ pub const BENCH_CASES_PER_REV: usize = 3;
 /// Smallest terminal the panes are drawn in; below it the UI says so.
 pub const MIN_WIDTH: u16 = 60;
 pub const MIN_HEIGHT: u16 = 20;
+
+/// What undo restores: the scenario and the app's leg ids and revisions, so results follow
+/// their legs back.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    pub scenario: Scenario,
+    /// (id, revision) per leg.
+    pub legs: Vec<(u64, u64)>,
+    pub leg_sel: usize,
+}
 
 /// The whole state of the TUI.
 pub struct App {
@@ -205,6 +249,10 @@ pub struct App {
     pub user_scenario_dir: Option<PathBuf>,
     /// Edited since it was loaded or saved.
     pub dirty: bool,
+    /// The scenario as it was loaded or last saved (undo back to it is not an unsaved change).
+    clean: Scenario,
+    /// Undo and redo of the scenario's edits.
+    pub history: History<Snapshot>,
     /// The scenario's body (None when it does not resolve).
     pub body: Option<Body>,
     /// A scenario-wide problem (bad body, bad solver settings): no leg can be planned.
@@ -229,6 +277,8 @@ pub struct App {
     pub variant_sel: usize,
     pub plot: PlotKind,
     pub popup: Option<Popup>,
+    /// First line of the help popup shown (↑↓ scroll it).
+    pub help_scroll: u16,
     pub notice: Option<Notice>,
     pub running: Option<Running>,
     /// Time since start, set by the run loop before each update (tests set it themselves).
@@ -242,6 +292,9 @@ pub struct App {
     armed: Option<Action>,
     next_job: JobId,
     next_leg_id: u64,
+    /// Revisions are never reused, so results of an undone edit cannot pass for the
+    /// restored leg's.
+    next_revision: u64,
     pub should_quit: bool,
     /// The screen must be redrawn from scratch (something else wrote to it).
     pub redraw_all: bool,
@@ -286,6 +339,8 @@ impl App {
             source: source.clone(),
             user_scenario_dir: None,
             dirty: false,
+            clean: loaded.scenario.clone(),
+            history: History::default(),
             body: None,
             scenario_issue: None,
             load_issues: Vec::new(),
@@ -302,6 +357,7 @@ impl App {
             variant_sel: 0,
             plot: PlotKind::Residual,
             popup: None,
+            help_scroll: 0,
             notice: None,
             running: None,
             now: Duration::ZERO,
@@ -310,6 +366,7 @@ impl App {
             armed: None,
             next_job: 1,
             next_leg_id: 1,
+            next_revision: 1,
             should_quit: false,
             redraw_all: false,
         };
@@ -321,6 +378,8 @@ impl App {
     pub fn load(&mut self, loaded: Loaded, source: Source) {
         self.load_issues = loaded.issues.iter().map(|i| i.to_string()).collect();
         self.scenario = loaded.scenario;
+        self.clean = self.scenario.clone();
+        self.history.clear();
         self.source = source;
         self.dirty = false;
         self.results.clear();
@@ -390,7 +449,13 @@ impl App {
                 planned,
             })
             .collect();
-        let live: Vec<u64> = self.legs.iter().map(|l| l.id).collect();
+        // Results are kept for legs that undo or redo can bring back.
+        let mut live: Vec<u64> = self.legs.iter().map(|l| l.id).collect();
+        live.extend(
+            self.history
+                .snapshots()
+                .flat_map(|s| s.legs.iter().map(|(id, _)| *id)),
+        );
         self.results.retain(|id, _| live.contains(id));
         self.leg_sel = self.leg_sel.min(self.legs.len().saturating_sub(1));
         self.variant_sel = self.variant_sel.min(self.variant_count().saturating_sub(1));
@@ -518,6 +583,7 @@ impl App {
                 match result {
                     Ok(()) => {
                         self.dirty = false;
+                        self.clean = self.scenario.clone();
                         self.info(format!("saved {}", path.display()));
                         self.source = Source::File(path);
                     }
@@ -532,30 +598,71 @@ impl App {
                 }
                 Vec::new()
             }
+            Event::WouldReplace(path) => {
+                self.popup = Some(Popup::Confirm {
+                    title: "Replace a file?".into(),
+                    text: format!(
+                        "{} exists already and is not the file this scenario came from.\n\
+                         Replace it with this scenario?",
+                        path.display()
+                    ),
+                    on_yes: Pending::Save(path),
+                });
+                Vec::new()
+            }
+            Event::Completed { text, candidates } => {
+                self.on_completed(&text, candidates);
+                Vec::new()
+            }
             Event::Key(key) => self.on_key(key),
         }
     }
 
-    fn on_opened(&mut self, path: PathBuf, result: Result<Box<Loaded>, String>) {
+    fn on_completed(&mut self, text: &str, candidates: Vec<String>) {
+        let Some(Popup::Prompt(p)) = &mut self.popup else {
+            return; // closed while the names were listed
+        };
+        if p.input.text != text {
+            return; // typed on since
+        }
+        let none = candidates.is_empty();
+        let common = common_prefix(&candidates);
+        if common.chars().count() > text.chars().count() {
+            p.input = TextInput::new(common);
+        }
+        p.candidates = if candidates.len() > 1 {
+            candidates
+        } else {
+            Vec::new()
+        };
+        if none {
+            self.warn(format!("no file or shipped scenario starts with '{text}'"));
+        }
+    }
+
+    fn on_opened(&mut self, name: String, result: Result<(Box<Loaded>, Source), String>) {
         match result {
-            Ok(loaded) => {
+            Ok((loaded, source)) => {
                 // Results of a job still running belong to legs that no longer exist and are
                 // dropped when they arrive.
                 let n = loaded.issues.len();
-                self.load(*loaded, Source::File(path.clone()));
+                let what = match &source {
+                    Source::File(p) => p.display().to_string(),
+                    Source::Shipped(stem) => format!("the built-in {stem}"),
+                };
+                self.load(*loaded, source);
                 if n > 0 {
                     self.warn(format!(
-                        "opened {} with {n} problem(s): see the Legs pane",
-                        path.display()
+                        "opened {what} with {n} problem(s): see the Legs pane"
                     ));
                 } else {
-                    self.info(format!("opened {}", path.display()));
+                    self.info(format!("opened {what}"));
                 }
                 self.set_focus(Pane::Legs);
             }
             Err(e) => {
                 self.popup = Some(Popup::Error {
-                    title: format!("Cannot open {}", path.display()),
+                    title: format!("Cannot open {name}"),
                     text: format!("{e}\n\nThe scenario on screen is unchanged."),
                 });
             }
@@ -659,8 +766,15 @@ impl App {
 
     fn on_key(&mut self, key: KeyEvent) -> Vec<Effect> {
         if keys::lookup(&[Context::Anywhere], &key) == Some(Action::ForceQuit) {
-            self.should_quit = true;
-            return vec![Effect::Cancel, Effect::Quit];
+            // From any popup: a second Ctrl-C at the question quits.
+            let asked = matches!(
+                self.popup,
+                Some(Popup::Confirm {
+                    on_yes: Pending::Quit,
+                    ..
+                })
+            );
+            return self.quit(asked);
         }
         if let Some(popup) = self.popup.take() {
             return self.on_popup_key(popup, key);
@@ -678,17 +792,25 @@ impl App {
     /// previous key, if it wanted confirming.
     fn on_action(&mut self, action: Action, armed: Option<Action>) -> Vec<Effect> {
         match action {
-            Action::Quit => {
-                if self.dirty && armed != Some(Action::Quit) {
-                    self.armed = Some(Action::Quit);
-                    self.warn("unsaved changes: press q again to quit without saving, s to save");
-                    return Vec::new();
-                }
-                self.should_quit = true;
-                vec![Effect::Cancel, Effect::Quit]
+            Action::Quit | Action::ForceQuit => self.quit(false),
+            Action::Undo => {
+                self.undo(false);
+                Vec::new()
+            }
+            Action::Redo => {
+                self.undo(true);
+                Vec::new()
+            }
+            Action::Rename => {
+                self.popup = Some(Popup::Prompt(Prompt::new(
+                    PromptKind::Rename,
+                    self.scenario.name.clone(),
+                )));
+                Vec::new()
             }
             Action::Help => {
                 self.popup = Some(Popup::Help);
+                self.help_scroll = 0;
                 Vec::new()
             }
             Action::Cancel => {
@@ -726,14 +848,15 @@ impl App {
                         .unwrap_or_default(),
                     Source::Shipped(_) => String::new(),
                 };
-                self.popup = Some(Popup::Prompt(Prompt {
-                    kind: PromptKind::Open,
-                    input: TextInput::new(dir),
-                }));
+                self.popup = Some(Popup::Prompt(Prompt::new(PromptKind::Open, dir)));
                 Vec::new()
             }
             Action::Save => match &self.source {
-                Source::File(p) => vec![Effect::Save(p.clone(), Box::new(self.scenario.clone()))],
+                Source::File(p) => vec![Effect::Save {
+                    path: p.clone(),
+                    scenario: Box::new(self.scenario.clone()),
+                    replace: true,
+                }],
                 Source::Shipped(_) => {
                     self.save_as_prompt();
                     Vec::new()
@@ -758,44 +881,196 @@ impl App {
                 None => format!("{stem}.toml"),
             },
         };
-        self.popup = Some(Popup::Prompt(Prompt {
-            kind: PromptKind::SaveAs,
-            input: TextInput::new(default),
-        }));
+        self.popup = Some(Popup::Prompt(Prompt::new(PromptKind::SaveAs, default)));
+    }
+
+    /// Quits, or asks first when there are unsaved changes and `asked` is false.
+    fn quit(&mut self, asked: bool) -> Vec<Effect> {
+        if self.dirty && !asked {
+            self.popup = Some(Popup::Confirm {
+                title: "Unsaved changes".into(),
+                text: format!(
+                    "'{}' has changes that are not saved.\nQuit without saving them?",
+                    self.scenario.name
+                ),
+                on_yes: Pending::Quit,
+            });
+            return Vec::new();
+        }
+        self.should_quit = true;
+        vec![Effect::Cancel, Effect::Quit]
+    }
+
+    /// The user scenario directory's default tour (what `j2lambert` opens instead of the
+    /// built-in one when it exists).
+    fn default_tour_path(&self) -> Option<PathBuf> {
+        let stem = crate::scenario::shipped::SHIPPED[0].0;
+        self.user_scenario_dir
+            .as_ref()
+            .map(|d| d.join(format!("{stem}.toml")))
+    }
+
+    /// Saves to `path` from the save-as prompt: saving over the default tour asks first, and
+    /// so (answered by the run loop) does replacing a file this scenario did not come from.
+    fn save_to(&mut self, path: PathBuf, asked: bool) -> Vec<Effect> {
+        let own = self.source == Source::File(path.clone());
+        if !asked && !own && self.default_tour_path().as_ref() == Some(&path) {
+            self.popup = Some(Popup::Confirm {
+                title: "Save as the default tour?".into(),
+                text: format!(
+                    "{} is the tour j2lambert opens at start, instead of the built-in one.\n\
+                     Save this scenario there (replacing the file if there is one)?",
+                    path.display()
+                ),
+                on_yes: Pending::Save(path),
+            });
+            return Vec::new();
+        }
+        vec![Effect::Save {
+            path,
+            scenario: Box::new(self.scenario.clone()),
+            replace: asked || own,
+        }]
+    }
+
+    /// What undo restores.
+    fn snapshot(&self) -> Snapshot {
+        Snapshot {
+            scenario: self.scenario.clone(),
+            legs: self.legs.iter().map(|l| (l.id, l.revision)).collect(),
+            leg_sel: self.leg_sel,
+        }
+    }
+
+    /// Records the state before an edit labelled `what`.
+    fn checkpoint(&mut self, what: impl Into<String>) {
+        let snap = self.snapshot();
+        self.history.record(snap, what);
+    }
+
+    /// Undoes (or with `redo`, redoes) the last edit.
+    fn undo(&mut self, redo: bool) {
+        let present = self.snapshot();
+        let got = if redo {
+            self.history.redo(present)
+        } else {
+            self.history.undo(present)
+        };
+        let Some((snap, what)) = got else {
+            self.info(if redo {
+                "nothing to redo"
+            } else {
+                "nothing to undo"
+            });
+            return;
+        };
+        let body_before = self.scenario.body.clone();
+        self.scenario = snap.scenario;
+        self.legs = snap
+            .legs
+            .iter()
+            .map(|&(id, revision)| LegSlot {
+                id,
+                revision,
+                name: String::new(),
+                summary: LegSummary::default(),
+                planned: Err(String::new()),
+            })
+            .collect();
+        self.leg_sel = snap.leg_sel;
+        self.variant_sel = 0;
+        if self.scenario.body != body_before {
+            self.bench_rows.clear();
+        }
+        self.replan();
+        self.sync_body_sel();
+        self.dirty = self.scenario != self.clean;
+        let (verb, left) = if redo {
+            ("redid", self.history.can_redo())
+        } else {
+            ("undid", self.history.can_undo())
+        };
+        self.info(format!("{verb} {what} ({left} more)"));
+    }
+
+    fn sync_body_sel(&mut self) {
+        if let Some(b) = &self.body
+            && let Some(k) = self.bodies.iter().position(|(x, _)| x.name == b.name)
+        {
+            self.body_sel = k;
+        }
+    }
+
+    fn fresh_revision(&mut self) -> u64 {
+        let r = self.next_revision;
+        self.next_revision += 1;
+        r
     }
 
     fn on_popup_key(&mut self, popup: Popup, key: KeyEvent) -> Vec<Effect> {
         match popup {
             Popup::Help => {
-                if keys::lookup(&[Context::HelpPopup], &key) != Some(Action::ClosePopup) {
-                    self.popup = Some(Popup::Help);
+                match keys::lookup(&[Context::HelpPopup], &key) {
+                    Some(Action::ClosePopup) => return Vec::new(),
+                    Some(Action::Up) => self.help_scroll = self.help_scroll.saturating_sub(1),
+                    Some(Action::Down) => self.help_scroll = self.help_scroll.saturating_add(1),
+                    _ => {}
                 }
+                self.popup = Some(Popup::Help);
                 Vec::new()
             }
             Popup::Error { title, text } => {
+                // Only its own keys close it; any other key does nothing at all.
                 if keys::lookup(&[Context::ErrorPopup], &key) != Some(Action::ClosePopup) {
                     self.popup = Some(Popup::Error { title, text });
                 }
                 Vec::new()
             }
+            Popup::Confirm {
+                title,
+                text,
+                on_yes,
+            } => match keys::lookup(&[Context::ConfirmPopup], &key) {
+                Some(Action::Yes) => self.on_yes(on_yes),
+                Some(Action::No) => {
+                    self.info("nothing changed");
+                    Vec::new()
+                }
+                _ => {
+                    self.popup = Some(Popup::Confirm {
+                        title,
+                        text,
+                        on_yes,
+                    });
+                    Vec::new()
+                }
+            },
             Popup::Prompt(mut p) => match keys::lookup(&[Context::Prompt], &key) {
                 Some(Action::ClosePopup) => Vec::new(),
+                Some(Action::Complete) if p.kind != PromptKind::Rename => {
+                    let text = p.input.text.clone();
+                    self.popup = Some(Popup::Prompt(p));
+                    vec![Effect::Complete(text)]
+                }
                 Some(Action::Submit) => {
                     let text = p.input.text.trim().to_string();
                     if text.is_empty() {
                         self.popup = Some(Popup::Prompt(p));
                         return Vec::new();
                     }
-                    let path = PathBuf::from(text);
                     match p.kind {
-                        PromptKind::Open => vec![Effect::Open(path)],
-                        PromptKind::SaveAs => {
-                            vec![Effect::Save(path, Box::new(self.scenario.clone()))]
+                        PromptKind::Open => vec![Effect::Open(text)],
+                        PromptKind::SaveAs => self.save_to(PathBuf::from(text), false),
+                        PromptKind::Rename => {
+                            self.rename(text);
+                            Vec::new()
                         }
                     }
                 }
                 _ => {
-                    p.input.handle(&key);
+                    if p.input.handle(&key) {
+                        p.candidates.clear();
+                    }
                     self.popup = Some(Popup::Prompt(p));
                     Vec::new()
                 }
@@ -816,6 +1091,29 @@ impl App {
         }
     }
 
+    fn on_yes(&mut self, pending: Pending) -> Vec<Effect> {
+        match pending {
+            Pending::Quit => self.quit(true),
+            Pending::PickBody(k) => {
+                self.body_sel = k;
+                self.pick_body(true);
+                Vec::new()
+            }
+            Pending::Save(path) => self.save_to(path, true),
+        }
+    }
+
+    fn rename(&mut self, name: String) {
+        if name == self.scenario.name {
+            self.info("no change");
+            return;
+        }
+        self.checkpoint(format!("rename to '{name}'"));
+        self.scenario.name = name.clone();
+        self.dirty = true;
+        self.info(format!("renamed to '{name}' (u undoes)"));
+    }
+
     fn apply_edit(&mut self, leg_id: u64, spec: LegSpec) {
         let Some(k) = self.legs.iter().position(|l| l.id == leg_id) else {
             self.error("the leg was deleted while it was edited; edit discarded");
@@ -826,6 +1124,7 @@ impl App {
             return;
         }
         let name = spec.name.clone();
+        self.checkpoint(format!("edit of '{name}'"));
         self.scenario.legs[k] = spec;
         self.bump_from(k);
         self.dirty = true;
@@ -842,8 +1141,8 @@ impl App {
     /// Bumps the revision of leg `k` and of the legs after it that depart from the previous
     /// arrival (their departure moves with it).
     fn bump_from(&mut self, k: usize) {
-        if let Some(s) = self.legs.get_mut(k) {
-            s.revision += 1;
+        if k < self.legs.len() {
+            self.legs[k].revision = self.fresh_revision();
         }
         for j in k + 1..self.legs.len() {
             if self.scenario.legs[j].departure != Endpoint::Previous
@@ -851,7 +1150,7 @@ impl App {
             {
                 break;
             }
-            self.legs[j].revision += 1;
+            self.legs[j].revision = self.fresh_revision();
         }
     }
 
@@ -867,7 +1166,7 @@ impl App {
         };
         let sideways = matches!(action, Action::Left | Action::Right);
         match (self.focus, action) {
-            (Pane::Bodies, Action::PickBody) => self.pick_body(),
+            (Pane::Bodies, Action::PickBody) => self.pick_body(false),
             (Pane::Bodies, _) => self.body_sel = step(self.body_sel, self.bodies.len()),
             (Pane::Legs, Action::EditLeg) => self.open_form(),
             (Pane::Legs, Action::AddLeg) => self.add_leg(),
@@ -921,6 +1220,7 @@ impl App {
     }
 
     fn insert_leg(&mut self, at: usize, spec: LegSpec) {
+        self.checkpoint(format!("adding '{}'", spec.name));
         let id = self.next_leg_id;
         self.next_leg_id += 1;
         self.scenario.legs.insert(at, spec);
@@ -997,13 +1297,14 @@ impl App {
         }
         let k = self.leg_sel;
         let name = slot.name.clone();
+        self.checkpoint(format!("deleting '{name}'"));
         self.scenario.legs.remove(k);
         self.legs.remove(k);
         self.bump_from(k);
         self.dirty = true;
         self.variant_sel = 0;
         self.replan();
-        self.info(format!("deleted '{name}'"));
+        self.info(format!("deleted '{name}' (u undoes)"));
     }
 
     fn move_leg(&mut self, up: bool) {
@@ -1018,6 +1319,7 @@ impl App {
         } else {
             return;
         };
+        self.checkpoint(format!("moving '{}'", self.legs[k].name));
         self.scenario.legs.swap(k, j);
         self.legs.swap(k, j);
         let lo = k.min(j);
@@ -1028,7 +1330,8 @@ impl App {
         self.replan();
     }
 
-    fn pick_body(&mut self) {
+    /// Makes the selected body the scenario's, after asking (`asked`).
+    fn pick_body(&mut self, asked: bool) {
         let Some((b, _)) = self.bodies.get(self.body_sel).cloned() else {
             return;
         };
@@ -1036,6 +1339,24 @@ impl App {
             self.info(format!("{} is already the scenario's body", b.name));
             return;
         }
+        if !asked {
+            let current = self
+                .body
+                .as_ref()
+                .map_or("no usable body".to_string(), |x| x.name.clone());
+            self.popup = Some(Popup::Confirm {
+                title: format!("Switch the body to {}?", b.name),
+                text: format!(
+                    "The scenario's body is {current}. Every leg is planned again around {}; \
+                     legs whose moons or orbits do not fit it get errors, and results so far \
+                     are marked stale (u undoes the switch).",
+                    b.name
+                ),
+                on_yes: Pending::PickBody(self.body_sel),
+            });
+            return;
+        }
+        self.checkpoint(format!("switch to {}", b.name));
         self.scenario.body = if Body::builtin(&b.name).is_ok() {
             BodySpec::Named(b.name.clone())
         } else {
@@ -1046,8 +1367,8 @@ impl App {
                 j2: b.j2,
             })
         };
-        for s in &mut self.legs {
-            s.revision += 1;
+        for k in 0..self.legs.len() {
+            self.legs[k].revision = self.fresh_revision();
         }
         self.dirty = true;
         self.bench_rows.clear();
@@ -1177,4 +1498,22 @@ impl App {
             format!("benchmark on {}", body.name),
         )
     }
+}
+
+/// The longest prefix all of `names` share (whole characters).
+fn common_prefix(names: &[String]) -> String {
+    let Some(first) = names.first() else {
+        return String::new();
+    };
+    let mut end = first.len();
+    for n in &names[1..] {
+        end = first
+            .char_indices()
+            .zip(n.chars())
+            .take_while(|((_, a), b)| a == b)
+            .last()
+            .map_or(0, |((i, c), _)| i + c.len_utf8())
+            .min(end);
+    }
+    first[..end].to_string()
 }

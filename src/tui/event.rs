@@ -2,6 +2,7 @@
 //! results from the worker, and ticks that animate the spinner; plus the results of file
 //! operations, which the run loop feeds back directly.
 
+use super::source::Source;
 use super::worker::WorkerMsg;
 use crate::scenario::Loaded;
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
@@ -22,10 +23,17 @@ pub enum Event {
     Tick,
     /// A message from the solver worker.
     Worker(WorkerMsg),
-    /// The result of opening a scenario file (the error as text).
-    Opened(PathBuf, Result<Box<Loaded>, String>),
+    /// The result of opening the scenario the text names (the error as text).
+    Opened(String, Result<(Box<Loaded>, Source), String>),
     /// The result of saving the scenario.
     Saved(PathBuf, Result<(), String>),
+    /// A save that was not made: a file is there already.
+    WouldReplace(PathBuf),
+    /// The file names the prompt text `text` can complete to.
+    Completed {
+        text: String,
+        candidates: Vec<String>,
+    },
 }
 
 impl Event {

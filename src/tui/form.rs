@@ -96,6 +96,32 @@ impl EditForm {
         ok
     }
 
+    /// Checks field `k` in the scenario: whether the leg, with that field alone changed, can
+    /// be planned as far as that field is concerned (a moon the body does not have, a tof too
+    /// short for the revolutions). On a refusal the error goes under the field; true when fine.
+    fn check_in_plan(&mut self, k: usize, scenario: &Scenario, index: usize) -> bool {
+        let Some(f) = self.fields.get(k) else {
+            return true;
+        };
+        let mut probe = self.original.clone();
+        if probe.set_field(f.name, &f.input.text).is_err() || index >= scenario.legs.len() {
+            return true; // the field check reports it, or there is nothing to plan against
+        }
+        let mut trial = scenario.clone();
+        trial.legs[index] = probe;
+        let issue = match trial.plan() {
+            Ok(plan) => plan.legs.get(index).and_then(|l| l.as_ref().err()).cloned(),
+            Err(issue) => Some(issue),
+        };
+        match issue {
+            Some(issue) if issue.field.split(['.', '[']).next() == Some(f.name) => {
+                self.fields[k].error = Some(issue.message.clone());
+                false
+            }
+            _ => true,
+        }
+    }
+
     /// The edited leg, or None (with the errors in place) when a field is refused.
     pub fn build(&mut self) -> Option<LegSpec> {
         let mut spec = self.original.clone();
@@ -138,6 +164,8 @@ impl EditForm {
                 let head = issue.field.split(['.', '[']).next().unwrap_or("");
                 if let Some(k) = self.fields.iter().position(|f| f.name == head) {
                     self.fields[k].error = Some(issue.message.clone());
+                    // The fix goes into the field at fault.
+                    self.sel = k;
                 }
                 self.plan_error = Some(issue.to_string());
                 Outcome::Continue
@@ -164,7 +192,8 @@ impl EditForm {
                 if self.sel == n {
                     return self.try_apply(scenario, index);
                 }
-                if self.check(self.sel) {
+                // Stays on a field with an error, so the fix goes into it.
+                if self.check(self.sel) && self.check_in_plan(self.sel, scenario, index) {
                     self.sel += 1;
                 }
             }
@@ -246,5 +275,26 @@ mod tests {
         let k = form.fields.iter().position(|f| f.name == "revs").unwrap();
         assert!(form.fields[k].error.is_some());
         assert!(matches!(form.handle(&ctrl_s, &sc, 0), Outcome::Apply(_)));
+    }
+
+    #[test]
+    fn enter_stays_on_a_field_the_plan_refuses_and_a_refused_apply_goes_to_it() {
+        let sc = scenario();
+        let mut form = EditForm::new(1, &sc.legs[0]);
+        // Parses as a field, but Jupiter has no Titan.
+        type_into(&mut form, "departure", "{ moon = \"Titan\" }", &sc);
+        let k = form.sel;
+        assert_eq!(form.handle(&key(KeyCode::Enter), &sc, 0), Outcome::Continue);
+        assert_eq!(form.sel, k, "stays on the field with the error");
+        assert!(form.fields[k].error.is_some());
+        // From another row, a refused apply moves to the field at fault.
+        form.sel = form.apply_row();
+        let ctrl_s = KeyEvent::new(KeyCode::Char('s'), KeyModifiers::CONTROL);
+        assert_eq!(form.handle(&ctrl_s, &sc, 0), Outcome::Continue);
+        assert_eq!(form.sel, k);
+        // Fixed, Enter moves on.
+        type_into(&mut form, "departure", "{ moon = \"Io\" }", &sc);
+        form.handle(&key(KeyCode::Enter), &sc, 0);
+        assert_eq!(form.sel, k + 1);
     }
 }

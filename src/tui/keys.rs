@@ -17,8 +17,6 @@ pub enum Key {
     /// differ in what they report with shifted characters (`K` with or without SHIFT) and
     /// BackTab.
     Press(KeyCode, KeyModifiers),
-    /// Any key at all (the error popup closes on one).
-    Any,
 }
 
 const fn ch(c: char) -> Key {
@@ -40,17 +38,17 @@ const fn shift(c: KeyCode) -> Key {
 impl Key {
     /// Whether `ev` is this key.
     pub fn matches(self, ev: &KeyEvent) -> bool {
-        match self {
-            Key::Any => true,
-            Key::Press(c, mods) => ev.code == c && ev.modifiers.contains(mods),
-        }
+        let Key::Press(c, mods) = self;
+        // Ctrl counts both ways (Ctrl-R is not r); Shift only one way, as said above.
+        let ctrl = KeyModifiers::CONTROL;
+        ev.code == c
+            && ev.modifiers.contains(mods)
+            && (mods.contains(ctrl) || !ev.modifiers.contains(ctrl))
     }
 
     /// How hints and prompts write it: `r`, `Enter`, `Ctrl-S`, `S-↑`.
     pub fn name(self) -> String {
-        let Key::Press(c, mods) = self else {
-            return "any key".into();
-        };
+        let Key::Press(c, mods) = self;
         let mut s = String::new();
         if mods.contains(KeyModifiers::CONTROL) {
             s.push_str("Ctrl-");
@@ -95,8 +93,10 @@ pub enum Context {
     Prompt,
     /// The leg edit form (other keys edit the selected field).
     Form,
-    /// A popup showing an error.
+    /// A popup showing an error (only its own keys close it; others do nothing).
     ErrorPopup,
+    /// A yes / no question (quit without saving, switch the body, save over a file).
+    ConfirmPopup,
     /// The Fig. 3 view (`j2lambert tui --forms FILE`).
     Fig3,
 }
@@ -104,10 +104,15 @@ pub enum Context {
 /// What a key does. Each handler acts on the actions of its own contexts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Action {
-    /// Quit at once, unsaved changes or not.
+    /// Quit from anywhere, popups included (asking first with unsaved changes).
     ForceQuit,
-    /// Quit (asking for a second press with unsaved changes on the main screen).
+    /// Quit (asking first with unsaved changes).
     Quit,
+    /// Undo / redo the last edit of the scenario.
+    Undo,
+    Redo,
+    /// Rename the scenario.
+    Rename,
     Help,
     /// Cancel the running job, or clear the status message.
     Cancel,
@@ -138,6 +143,11 @@ pub enum Action {
     ClosePopup,
     /// Open or save to the prompt's path.
     Submit,
+    /// Complete the prompt's file name.
+    Complete,
+    /// Answer a question.
+    Yes,
+    No,
     PrevField,
     NextField,
     /// Check the selected field and go to the next one; on [apply], apply.
@@ -224,15 +234,17 @@ impl Binding {
 pub enum Group {
     Anywhere,
     LegsAndBodies,
+    Popups,
 }
 
 impl Group {
-    pub const ALL: [Group; 2] = [Group::Anywhere, Group::LegsAndBodies];
+    pub const ALL: [Group; 3] = [Group::Anywhere, Group::LegsAndBodies, Group::Popups];
 
     pub fn title(self) -> &'static str {
         match self {
             Group::Anywhere => "anywhere",
             Group::LegsAndBodies => "Legs and Bodies",
+            Group::Popups => "popups (each takes only its own keys)",
         }
     }
 }
@@ -256,14 +268,11 @@ pub static TABLE: &[Entry] = &[
     Entry {
         group: Some(Group::Anywhere),
         keys: "{?}",
-        help: "this help ({Esc} or {?} closes it)",
+        help: "this help and what the abbreviations mean ({↑↓} scroll)",
         bindings: &[
             bind(C::Main, &[ch('?')], A::Help).hint("help"),
-            bind(
-                C::HelpPopup,
-                &[code(KeyCode::Esc), ch('?'), ch('q'), code(KeyCode::Enter)],
-                A::ClosePopup,
-            ),
+            bind(C::HelpPopup, &[code(KeyCode::Up), ch('k')], A::Up),
+            bind(C::HelpPopup, &[code(KeyCode::Down), ch('j')], A::Down),
         ],
     },
     Entry {
@@ -322,7 +331,6 @@ pub static TABLE: &[Entry] = &[
                 .hint("cancel")
                 .when(When::Running),
             bind(C::Prompt, &[code(KeyCode::Esc)], A::ClosePopup),
-            bind(C::ErrorPopup, &[Key::Any], A::ClosePopup),
         ],
     },
     Entry {
@@ -341,6 +349,16 @@ pub static TABLE: &[Entry] = &[
     },
     Entry {
         group: Some(Group::Anywhere),
+        keys: "{u} / {Ctrl-R}, {n}",
+        help: "undo / redo an edit (leg, body, name); rename",
+        bindings: &[
+            bind(C::Main, &[ch('u')], A::Undo),
+            bind(C::Main, &[ctrl('r')], A::Redo),
+            bind(C::Main, &[ch('n')], A::Rename),
+        ],
+    },
+    Entry {
+        group: Some(Group::Anywhere),
         keys: "{b}",
         help: "benchmark: iterations and time vs N",
         bindings: &[bind(C::Main, &[ch('b')], A::Bench)],
@@ -348,7 +366,7 @@ pub static TABLE: &[Entry] = &[
     Entry {
         group: Some(Group::Anywhere),
         keys: "{q}, {Ctrl-C}",
-        help: "quit ({q} twice with unsaved changes)",
+        help: "quit (asks first with unsaved changes)",
         bindings: &[
             bind(C::Main, &[ch('q')], A::Quit)
                 .hint("quit")
@@ -359,7 +377,7 @@ pub static TABLE: &[Entry] = &[
     Entry {
         group: Some(Group::LegsAndBodies),
         keys: "{Enter}",
-        help: "edit the leg / make it the scenario's body",
+        help: "edit the leg / make it the scenario's body (asks)",
         bindings: &[
             bind(C::Pane(Pane::Legs), &[code(KeyCode::Enter)], A::EditLeg).hint("edit"),
             bind(C::Pane(Pane::Bodies), &[code(KeyCode::Enter)], A::PickBody),
@@ -425,10 +443,37 @@ pub static TABLE: &[Entry] = &[
         ],
     },
     Entry {
-        group: None,
-        keys: "{Enter}",
-        help: "open or save to the path (the prompt says which)",
-        bindings: &[bind(C::Prompt, &[code(KeyCode::Enter)], A::Submit)],
+        group: Some(Group::Popups),
+        keys: "{Esc} / {Enter}",
+        help: "close this help or an error; cancel / submit a prompt",
+        bindings: &[
+            bind(
+                C::ErrorPopup,
+                &[code(KeyCode::Esc), code(KeyCode::Enter)],
+                A::ClosePopup,
+            ),
+            bind(
+                C::HelpPopup,
+                &[code(KeyCode::Esc), ch('?'), ch('q'), code(KeyCode::Enter)],
+                A::ClosePopup,
+            ),
+            bind(C::Prompt, &[code(KeyCode::Enter)], A::Submit),
+        ],
+    },
+    Entry {
+        group: Some(Group::Popups),
+        keys: "{Tab}",
+        help: "complete a file or shipped scenario name",
+        bindings: &[bind(C::Prompt, &[code(KeyCode::Tab)], A::Complete)],
+    },
+    Entry {
+        group: Some(Group::Popups),
+        keys: "{y} / {n}",
+        help: "answer a question ({Enter} yes, {Esc} no)",
+        bindings: &[
+            bind(C::ConfirmPopup, &[ch('y'), code(KeyCode::Enter)], A::Yes),
+            bind(C::ConfirmPopup, &[ch('n'), code(KeyCode::Esc)], A::No),
+        ],
     },
     Entry {
         group: None,
@@ -540,7 +585,14 @@ mod tests {
             .iter()
             .map(|&p| vec![C::Anywhere, C::Main, C::Pane(p), C::AnyPane])
             .collect();
-        for c in [C::HelpPopup, C::Prompt, C::Form, C::ErrorPopup, C::Fig3] {
+        for c in [
+            C::HelpPopup,
+            C::Prompt,
+            C::Form,
+            C::ErrorPopup,
+            C::ConfirmPopup,
+            C::Fig3,
+        ] {
             v.push(vec![C::Anywhere, c]);
         }
         v
@@ -585,6 +637,8 @@ mod tests {
         assert_eq!(lookup(&[C::Form], &ctrl_s), Some(A::Apply));
         let s = KeyEvent::new(KeyCode::Char('s'), KeyModifiers::NONE);
         assert_eq!(lookup(&[C::Form], &s), None, "typed into the field");
+        let ctrl_r = KeyEvent::new(KeyCode::Char('r'), KeyModifiers::CONTROL);
+        assert_eq!(lookup(&[C::Main], &ctrl_r), Some(A::Redo), "not r");
     }
 
     #[test]
@@ -600,7 +654,8 @@ mod tests {
             ["Enter", "a", "d", "x", "J/K"]
         );
         assert_eq!(key_name(C::Form, A::Apply), "Ctrl-S");
-        assert_eq!(key_name(C::ErrorPopup, A::ClosePopup), "any key");
+        assert_eq!(key_name(C::ErrorPopup, A::ClosePopup), "Esc");
+        assert_eq!(key_name(C::ConfirmPopup, A::Yes), "y");
         assert_eq!(plain("{q}, {Ctrl-C}"), "q, Ctrl-C");
         assert_eq!(markdown("{q}, {Ctrl-C}"), "`q`, `Ctrl-C`");
     }

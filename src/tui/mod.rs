@@ -23,19 +23,23 @@
 //! made by the worker.
 
 pub mod app;
+pub mod complete;
 pub mod event;
 pub mod fig3;
 pub mod fig3_run;
 pub mod fig3_view;
 pub mod form;
+pub mod history;
 pub mod input;
 pub mod keys;
 pub mod pane;
+pub mod source;
 pub mod terminal;
 pub mod theme;
 pub mod ui;
 pub mod worker;
 
+use crate::cli::scenario_arg::{ScenarioOrigin, load_scenario};
 use crate::learn::library::ModelLibrary;
 use crate::scenario::{Loaded, Scenario};
 use app::{App, Effect, Source};
@@ -104,16 +108,36 @@ impl Runner<'_> {
                     continue;
                 }
                 Effect::Quit => continue,
-                Effect::Open(path) => {
-                    let result = Scenario::load(&path)
-                        .map(Box::new)
-                        .map_err(|e| e.to_string());
-                    Event::Opened(path, result)
+                Effect::Open(name) => {
+                    // What the command line accepts: a path, a file of the user scenario
+                    // directory, a shipped name.
+                    let result = load_scenario(&name)
+                        .map(|(loaded, origin)| {
+                            let source = match origin {
+                                ScenarioOrigin::File(p) => Source::File(p),
+                                ScenarioOrigin::Shipped(s) => Source::Shipped(s),
+                            };
+                            (Box::new(loaded), source)
+                        })
+                        .map_err(|e| crate::cli::error_chain(&e));
+                    Event::Opened(name, result)
                 }
-                Effect::Save(path, scenario) => {
-                    let result = save(&path, &scenario);
-                    Event::Saved(path, result)
+                Effect::Save {
+                    path,
+                    scenario,
+                    replace,
+                } => {
+                    if !replace && path.exists() {
+                        Event::WouldReplace(path)
+                    } else {
+                        let result = save(&path, &scenario);
+                        Event::Saved(path, result)
+                    }
                 }
+                Effect::Complete(text) => Event::Completed {
+                    candidates: complete::candidates(&text, crate::paths::user_scenario_dir()),
+                    text,
+                },
             };
             queue.extend(app.update(follow));
         }

@@ -86,6 +86,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         Some(Popup::Prompt(p)) => prompt::draw(f, app, p, area),
         Some(Popup::Edit(form)) => edit::draw(f, app, form, area),
         Some(Popup::Error { title, text }) => draw_error(f, app, title, text, area),
+        Some(Popup::Confirm { title, text, .. }) => draw_confirm(f, app, title, text, area),
         None => {}
     }
 }
@@ -271,11 +272,44 @@ fn draw_error(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
     lines.push(Line::raw(""));
     lines.push(Line::styled(
         format!(
-            "{} closes this",
-            keys::key_name(Context::ErrorPopup, Action::ClosePopup)
+            "{} closes this (other keys do nothing)",
+            keys_of(Context::ErrorPopup, Action::ClosePopup)
         ),
         t.dim(),
     ));
+    f.render_widget(
+        Paragraph::new(lines)
+            .block(block)
+            .wrap(Wrap { trim: false }),
+        r,
+    );
+}
+
+/// Every key of `action` in `context`, `Esc or Enter`.
+fn keys_of(context: Context, action: Action) -> String {
+    let names: Vec<String> = keys::bindings()
+        .filter(|b| b.context == context && b.action == action)
+        .flat_map(|b| b.keys.iter().map(|k| k.name()))
+        .collect();
+    names.join(" or ")
+}
+
+fn draw_confirm(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
+    let t = &app.theme;
+    let r = centered(area, 64, 10);
+    f.render_widget(Clear, r);
+    let block = Block::default()
+        .borders(Borders::ALL)
+        .border_style(t.warn())
+        .title(Span::styled(format!(" {title} "), t.warn()));
+    let mut lines: Vec<Line> = text.lines().map(|l| Line::raw(l.to_string())).collect();
+    lines.push(Line::raw(""));
+    lines.push(Line::from(vec![
+        Span::styled(keys_of(Context::ConfirmPopup, Action::Yes), t.key()),
+        Span::styled(" yes   ", t.dim()),
+        Span::styled(keys_of(Context::ConfirmPopup, Action::No), t.key()),
+        Span::styled(" no   (other keys do nothing)", t.dim()),
+    ]));
     f.render_widget(
         Paragraph::new(lines)
             .block(block)
