@@ -655,7 +655,7 @@ fn event_loop_open_edit_solve_cancel_resize_save_quit() {
     let text = buffer_text(term.backend().buffer());
     assert!(text.contains("Legs"), "{text}");
     assert!(text.contains("saved"), "{text}");
-    assert!(text.contains("✓ 4/4"), "{text}");
+    assert!(text.contains("1✓"), "one variant, converged: {text}");
 }
 
 #[test]
@@ -724,7 +724,7 @@ fn capture_command_prints_the_main_screen_after_solving_the_first_leg() {
         "Ganymede to Europa",
         "fast",
         "hl",
-        "✓ 4/4",
+        "1✓",
         "Whole tour",
     ] {
         assert!(text.contains(want), "{want} missing:\n{text}");

@@ -46,7 +46,7 @@ pub enum Command {
     Propagate(propagate::Args),
     /// Solve the Keplerian Lambert problem: all solutions up to N revolutions.
     Lambert(lambert::Args),
-    /// Solve the J2-perturbed Lambert problem for one leg (sn, hl or all methods).
+    /// Solve the J2-perturbed Lambert problem for one leg (fast by default; dnn, sn, hl or all).
     Solve(solve::Args),
     /// Solve a JSON-lines file of legs in parallel, one JSON result line per input line.
     Batch(batch::Args),

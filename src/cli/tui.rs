@@ -71,6 +71,9 @@ pub fn run(args: &Args) -> CmdResult {
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         bail_input!("the TUI needs a terminal (stdout is not one); see j2lambert --help");
     }
+    if let Some(why) = no_screen_ui(std::env::var("TERM").ok().as_deref()) {
+        bail_input!("{why}");
+    }
     // A scenario that fails to load opens the default one, with the error in a popup.
     let (loaded, origin, error) = match load_scenario(name) {
         Ok((l, o)) => (l, o, None),
@@ -89,6 +92,22 @@ pub fn run(args: &Args) -> CmdResult {
     Ok(Outcome::Success)
 }
 
+/// Why a terminal named `term` (the TERM variable) cannot show the full-screen UI, if it
+/// cannot: `dumb`, or no TERM at all (no cursor addressing to rely on). One line that points
+/// at the commands that work without it.
+pub fn no_screen_ui(term: Option<&str>) -> Option<String> {
+    let term = term.map(str::trim).unwrap_or("");
+    if !(term.is_empty() || term == "dumb") {
+        return None;
+    }
+    let shown = if term.is_empty() { "unset" } else { term };
+    Some(format!(
+        "this terminal (TERM={shown}) has no cursor addressing for the full-screen UI; use the \
+         commands instead: j2lambert run SCENARIO, check SCENARIO, solve, batch \
+         (j2lambert --help lists them all), or tui --capture WxH for one frame as text"
+    ))
+}
+
 /// `j2lambert tui --forms FILE [--capture WxH]`: the file is read first, so a bad one is an
 /// error naming it whether or not there is a terminal.
 fn run_fig3(path: &std::path::Path, capture: Option<(u16, u16)>) -> CmdResult {
@@ -101,6 +120,26 @@ fn run_fig3(path: &std::path::Path, capture: Option<(u16, u16)>) -> CmdResult {
     if !std::io::IsTerminal::is_terminal(&std::io::stdout()) {
         bail_input!("the TUI needs a terminal (stdout is not one); --capture WxH prints a frame");
     }
+    if let Some(why) = no_screen_ui(std::env::var("TERM").ok().as_deref()) {
+        bail_input!("{why}");
+    }
     crate::tui::fig3_run::run(data)?;
     Ok(Outcome::Success)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dumb_or_missing_terminals_get_a_line_naming_the_commands() {
+        for term in [Some("dumb"), Some(""), None, Some(" dumb ")] {
+            let why = no_screen_ui(term).unwrap_or_else(|| panic!("{term:?}"));
+            assert!(why.contains("j2lambert run SCENARIO"), "{why}");
+            assert!(!why.contains('\n'));
+        }
+        for term in ["xterm-256color", "screen", "tmux-256color", "linux"] {
+            assert_eq!(no_screen_ui(Some(term)), None, "{term}");
+        }
+    }
 }

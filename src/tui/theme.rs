@@ -8,6 +8,7 @@
 
 use crate::solve::Method;
 use ratatui::style::{Color, Modifier, Style};
+use ratatui::symbols::Marker;
 
 /// How colours are rendered.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -176,6 +177,42 @@ impl Theme {
         }
     }
 
+    /// The marker a method's line is drawn with in charts: Braille in colour; without colour
+    /// (NO_COLOR) a glyph of its own per method, so the lines tell apart in plain text.
+    pub fn method_marker(&self, m: Method) -> Marker {
+        match (self.palette, m) {
+            (Palette::Mono, Method::Dnn) => Marker::Dot,
+            (Palette::Mono, Method::Sn) => Marker::Block,
+            (Palette::Mono, Method::Hl) => Marker::Bar,
+            _ => Marker::Braille,
+        }
+    }
+
+    /// A method's sample in legends: `━` in colour, its marker's glyph without.
+    pub fn method_symbol(&self, m: Method) -> &'static str {
+        match (self.palette, m) {
+            (Palette::Mono, Method::Fast) => "⠶",
+            (Palette::Mono, Method::Dnn) => "•",
+            (Palette::Mono, Method::Sn) => "█",
+            (Palette::Mono, Method::Hl) => "▄",
+            _ => "━",
+        }
+    }
+
+    /// The residual plot's tolerance line: dots in colour; without colour, spaced quadrant
+    /// points (`▘`), a glyph no method uses.
+    pub fn tolerance_marker(&self) -> (Marker, &'static str) {
+        match self.palette {
+            Palette::Mono => (Marker::Quadrant, "▘▘"),
+            _ => (Marker::Dot, "••"),
+        }
+    }
+
+    /// Whether the theme draws without colours (curves must differ by glyph).
+    pub fn is_mono(&self) -> bool {
+        self.palette == Palette::Mono
+    }
+
     /// A method's style (its colour as foreground).
     pub fn method(&self, m: Method) -> Style {
         match self.palette {
@@ -259,6 +296,18 @@ mod tests {
             assert_eq!(s.bg, None);
         }
         assert_eq!(th.method_color(Method::Sn), Color::Reset);
+        let markers: Vec<Marker> = Method::ALL.iter().map(|&m| th.method_marker(m)).collect();
+        let symbols: Vec<&str> = Method::ALL.iter().map(|&m| th.method_symbol(m)).collect();
+        for k in 0..markers.len() {
+            for j in 0..k {
+                assert_ne!(
+                    markers[k], markers[j],
+                    "no colour: each method its own marker"
+                );
+                assert_ne!(symbols[k], symbols[j]);
+            }
+            assert_ne!(markers[k], th.tolerance_marker().0);
+        }
         let ansi = Theme::default();
         assert!(matches!(ansi.ok().fg, Some(Color::Green)));
     }

@@ -3,14 +3,73 @@
 //! and the problems found when the file was loaded.
 
 use super::{hints, pane_block, truncate};
-use crate::solve::Method;
-use crate::tui::app::{App, LegSlot, Pane};
+use crate::solve::{Solution, Status};
+use crate::tui::app::{App, LegResults, LegSlot, Pane};
 use crate::tui::keys::Context;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Cell, Paragraph, Row, Table, TableState, Wrap};
+
+/// What the solved variants of a leg came to, each by its best method: a real solution
+/// (converged, above the surface), an arc only through the body, or neither.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct VariantCounts {
+    pub converged: usize,
+    pub impact: usize,
+    pub failed: usize,
+}
+
+impl VariantCounts {
+    /// Counts the variants of `res` (each as the best any method did on it).
+    pub fn of(res: &LegResults) -> VariantCounts {
+        let n = res
+            .by_method
+            .iter()
+            .map(|r| r.variants.len())
+            .max()
+            .unwrap_or(0);
+        let mut c = VariantCounts::default();
+        for k in 0..n {
+            let sols: Vec<&Solution> = res
+                .by_method
+                .iter()
+                .filter_map(|r| r.variants.get(k))
+                .filter_map(|v| v.solution.as_ref().ok())
+                .collect();
+            if sols
+                .iter()
+                .any(|s| s.status == Status::Converged && !s.impact)
+            {
+                c.converged += 1;
+            } else if sols.iter().any(|s| s.status == Status::Impact || s.impact) {
+                c.impact += 1;
+            } else {
+                c.failed += 1;
+            }
+        }
+        c
+    }
+
+    /// `3✓ 1✗ 1⚠`: the tick only with a real solution; zero counts left out.
+    pub fn text(&self) -> String {
+        let mut parts = Vec::new();
+        if self.converged > 0 {
+            parts.push(format!("{}✓", self.converged));
+        }
+        if self.failed > 0 {
+            parts.push(format!("{}✗", self.failed));
+        }
+        if self.impact > 0 {
+            parts.push(format!("{}⚠", self.impact));
+        }
+        if parts.is_empty() {
+            return "—".into();
+        }
+        parts.join(" ")
+    }
+}
 
 /// The status column of a leg: what is known about its solutions.
 pub fn status(app: &App, slot: &LegSlot) -> (String, Style) {
@@ -21,28 +80,19 @@ pub fn status(app: &App, slot: &LegSlot) -> (String, Style) {
     let Some(res) = app.results.get(&slot.id) else {
         return ("—".into(), t.dim());
     };
-    let solved = res.by_method.len();
-    let converged = res
-        .by_method
-        .iter()
-        .filter(|r| {
-            !r.variants.is_empty()
-                && r.variants
-                    .iter()
-                    .any(|v| v.solution.as_ref().is_ok_and(|s| s.converged))
-        })
-        .count();
+    let c = VariantCounts::of(res);
+    let all = c.converged + c.impact + c.failed;
     if app.is_stale(slot) {
-        return (format!("stale {converged}/{solved}"), t.warn());
+        return (format!("stale {}", c.text()), t.warn());
     }
-    let style = if converged == Method::ALL.len() {
+    let style = if c.converged > 0 && c.converged == all {
         t.ok()
-    } else if converged == 0 {
+    } else if c.converged == 0 {
         t.bad()
     } else {
         t.warn()
     };
-    (format!("✓ {converged}/{solved}"), style)
+    (c.text(), style)
 }
 
 pub fn draw(f: &mut Frame, app: &App, area: Rect) {
@@ -114,14 +164,46 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                 Row::new(super::kept(cells, keep))
             })
             .collect();
+        // The name takes what it needs of the room the fixed columns leave, the route the rest
+        // (at most what it needs too; a wide pane leaves the remainder after the status).
+        let width_of = |s: &str| Span::raw(s).width() as u16;
+        let status_w = app
+            .legs
+            .iter()
+            .map(|l| width_of(&status(app, l).0))
+            .max()
+            .unwrap_or(0)
+            .clamp(6, 16);
+        let name_need = app
+            .legs
+            .iter()
+            .map(|l| width_of(&l.name))
+            .max()
+            .unwrap_or(3);
+        let route_need = app
+            .legs
+            .iter()
+            .map(|l| width_of(&format!("{} → {}", l.summary.departure, l.summary.arrival)))
+            .max()
+            .unwrap_or(9);
+        let fixed: u16 = 2 + if tof { 8 } else { 0 } + 7 + status_w;
+        let columns = if route { 6 } else { 5 } - u16::from(!tof);
+        let room = table_a.width.saturating_sub(fixed + columns - 1);
+        let (name_w, route_w) = if route {
+            let route_min = route_need.min(room * 2 / 5).max(9);
+            let name_w = name_need.min(room.saturating_sub(route_min));
+            (name_w, route_need.min(room.saturating_sub(name_w)))
+        } else {
+            (name_need.min(room), 0)
+        };
         let widths: Vec<Constraint> = super::kept(
             [
                 Constraint::Length(2),
-                Constraint::Fill(3),
-                Constraint::Fill(2),
+                Constraint::Length(name_w.max(3)),
+                Constraint::Length(route_w),
                 Constraint::Length(8),
                 Constraint::Length(7),
-                Constraint::Length(9),
+                Constraint::Length(status_w),
             ],
             keep,
         );

@@ -361,7 +361,129 @@ pub fn sig(x: f64, sig: usize) -> String {
 /// A velocity in km/s with 4 decimals, or a dash.
 pub fn kms(x: Option<f64>) -> String {
     match x {
-        Some(v) if v.is_finite() => format!("{v:.4}"),
+        Some(v) if v.is_finite() => fixed(v, 4),
         _ => "—".into(),
+    }
+}
+
+/// A solver message as people read it: every number with more than 4 significant figures
+/// rounded to 4 (`3.3865508200682383e-8` → `3.387e-8`, `1363738.9113251243` → `1.364e6`),
+/// and a leading "not converged: " dropped, once or repeated (the conv column says it).
+pub fn readable(msg: &str) -> String {
+    let mut text = msg.trim();
+    while let Some(rest) = text.strip_prefix("not converged: ") {
+        text = rest;
+    }
+    let mut out = String::with_capacity(text.len());
+    let chars: Vec<char> = text.chars().collect();
+    let mut i = 0;
+    while i < chars.len() {
+        let starts_number = chars[i].is_ascii_digit()
+            && (i == 0 || !(chars[i - 1].is_alphanumeric() || chars[i - 1] == '_'));
+        if !starts_number {
+            out.push(chars[i]);
+            i += 1;
+            continue;
+        }
+        let mut j = i;
+        while j < chars.len() && chars[j].is_ascii_digit() {
+            j += 1;
+        }
+        if j + 1 < chars.len() && chars[j] == '.' && chars[j + 1].is_ascii_digit() {
+            j += 1;
+            while j < chars.len() && chars[j].is_ascii_digit() {
+                j += 1;
+            }
+        }
+        if j + 1 < chars.len() && (chars[j] == 'e' || chars[j] == 'E') {
+            let mut k = j + 1;
+            if k < chars.len() && (chars[k] == '-' || chars[k] == '+') {
+                k += 1;
+            }
+            if k < chars.len() && chars[k].is_ascii_digit() {
+                while k < chars.len() && chars[k].is_ascii_digit() {
+                    k += 1;
+                }
+                j = k;
+            }
+        }
+        let token: String = chars[i..j].iter().collect();
+        let digits = token
+            .split(['e', 'E'])
+            .next()
+            .unwrap_or("")
+            .chars()
+            .filter(char::is_ascii_digit)
+            .collect::<String>();
+        let significant = digits.trim_start_matches('0').len();
+        let is_float = token.contains(['.', 'e', 'E']);
+        match token.parse::<f64>() {
+            Ok(x) if is_float && significant > 4 => out.push_str(&round4(x)),
+            _ => out.push_str(&token),
+        }
+        i = j;
+    }
+    out
+}
+
+/// 4 significant figures: plain from 1e-3 to 1e5, else `1.364e6`.
+fn round4(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let mag = x.abs().log10().floor() as i32;
+    if !(-3..5).contains(&mag) {
+        let s = format!("{x:.3e}");
+        return s;
+    }
+    let decimals = (3 - mag).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// `x` with `decimals` decimals, never `-0.0000`.
+pub fn fixed(x: f64, decimals: usize) -> String {
+    no_negative_zero(format!("{x:.decimals$}"))
+}
+
+/// A formatted number without the minus of a value that rounds to zero (`-0.00` → `0.00`).
+pub fn no_negative_zero(s: String) -> String {
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| matches!(c, '0' | '.')) => rest.to_string(),
+        _ => s,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_are_rounded_and_lose_doubled_prefixes() {
+        let raw = "not converged: not converged: step size collapsed to 3.3865508200682383e-8 \
+                   at t = 9035.999364948493 (minimum 3.456e-8); singular or stiff problem; best \
+                   miss 1363738.9113251243 km after 12 iterations";
+        assert_eq!(
+            readable(raw),
+            "step size collapsed to 3.387e-8 at t = 9036 (minimum 3.456e-8); singular or stiff \
+             problem; best miss 1.364e6 km after 12 iterations"
+        );
+        assert_eq!(
+            readable("cap (2000) with residual 0.00123456 km"),
+            "cap (2000) with residual 0.001235 km"
+        );
+        assert_eq!(readable("S_dv1-Sph and r2 = 1.5"), "S_dv1-Sph and r2 = 1.5");
+    }
+
+    #[test]
+    fn no_negative_zeros() {
+        assert_eq!(fixed(-0.0, 4), "0.0000");
+        assert_eq!(fixed(-0.00001, 4), "0.0000");
+        assert_eq!(fixed(-1.5, 1), "-1.5");
+        assert_eq!(kms(Some(-0.0)), "0.0000");
     }
 }

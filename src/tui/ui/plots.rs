@@ -107,12 +107,20 @@ fn residual(f: &mut Frame, app: &App, area: Rect) {
     });
     let ([y_lo, y_hi], ticks) = decade_ticks(y_min, y_max, 5);
     (y_min, y_max) = (y_lo, y_hi);
-    let tol_line = [(0.0, tol.log10()), (x_max, tol.log10())];
+    let (tol_marker, tol_symbol) = t.tolerance_marker();
+    // Without colour the tolerance is spaced points of its own glyph, not a line.
+    let tol_line: Vec<(f64, f64)> = if t.is_mono() {
+        (0..=24)
+            .map(|k| (x_max * k as f64 / 24.0, tol.log10()))
+            .collect()
+    } else {
+        vec![(0.0, tol.log10()), (x_max, tol.log10())]
+    };
     let mut datasets: Vec<Dataset> = series
         .iter()
         .map(|(m, pts)| {
             Dataset::default()
-                .marker(Marker::Braille)
+                .marker(t.method_marker(*m))
                 .graph_type(GraphType::Line)
                 .style(Style::new().fg(t.method_color(*m)))
                 .data(pts)
@@ -120,8 +128,12 @@ fn residual(f: &mut Frame, app: &App, area: Rect) {
         .collect();
     datasets.push(
         Dataset::default()
-            .marker(Marker::Dot)
-            .graph_type(GraphType::Line)
+            .marker(tol_marker)
+            .graph_type(if t.is_mono() {
+                GraphType::Scatter
+            } else {
+                GraphType::Line
+            })
             .style(t.dim())
             .data(&tol_line),
     );
@@ -152,7 +164,7 @@ fn residual(f: &mut Frame, app: &App, area: Rect) {
     f.render_widget(chart, chart_a);
     let mut legend = legend_line(app, &series.iter().map(|(m, _)| *m).collect::<Vec<_>>());
     legend.push(Span::styled(
-        format!("•• tolerance {} km", sig(tol, 2)),
+        format!("{tol_symbol} tolerance {} km", sig(tol, 2)),
         t.dim(),
     ));
     f.render_widget(Paragraph::new(Line::from(legend)), legend_a);
@@ -163,7 +175,10 @@ fn legend_line(app: &App, methods: &[Method]) -> Vec<Span<'static>> {
     let t = &app.theme;
     let mut spans = Vec::new();
     for &m in methods {
-        spans.push(Span::styled("━ ", Style::new().fg(t.method_color(m))));
+        spans.push(Span::styled(
+            format!("{} ", t.method_symbol(m)),
+            Style::new().fg(t.method_color(m)),
+        ));
         spans.push(Span::styled(format!("{m}  "), t.method(m)));
     }
     spans
@@ -228,25 +243,52 @@ fn trajectory(f: &mut Frame, app: &App, area: Rect) {
         * 1.08;
     projection(f, app, set, xy_a, 1, "xy", extent);
     projection(f, app, set, xz_a, 2, "xz", extent);
+    let [kepler_s, guess_s, solution_s] = arc_symbols(t);
     let mut legend = vec![
         Span::styled("● ", Style::new().fg(t.endpoint_color())),
         Span::raw("r0  "),
         Span::styled("◆ ", Style::new().fg(t.endpoint_color())),
         Span::raw("rf  "),
-        Span::styled("━ ", Style::new().fg(t.kepler_color())),
+        Span::styled(format!("{kepler_s} "), Style::new().fg(t.kepler_color())),
         Span::raw("Kepler guess  "),
     ];
     if set.guess.is_some() {
-        legend.push(Span::styled("━ ", Style::new().fg(t.guess_color())));
+        legend.push(Span::styled(
+            format!("{guess_s} "),
+            Style::new().fg(t.guess_color()),
+        ));
         legend.push(Span::raw("DNN guess  "));
     }
     if set.solution.is_some() {
-        legend.push(Span::styled("━ ", Style::new().fg(t.solution_color())));
+        legend.push(Span::styled(
+            format!("{solution_s} "),
+            Style::new().fg(t.solution_color()),
+        ));
         legend.push(Span::raw("J2 solution"));
     } else {
         legend.push(Span::styled("no converged solution", t.bad()));
     }
     f.render_widget(Paragraph::new(Line::from(legend)), legend_a);
+}
+
+/// The legend samples of the Kepler guess, DNN guess and J2 solution arcs: lines in colour;
+/// without colour the guesses are drawn as spaced glyphs of their own.
+fn arc_symbols(t: &crate::tui::theme::Theme) -> [&'static str; 3] {
+    if t.is_mono() {
+        ["·", "+", "⠶"]
+    } else {
+        ["━", "━", "━"]
+    }
+}
+
+/// `-3.2 R` (and ` / -2.3e5 km` when `with_km`) for a tick at `km`.
+fn tick_label(km: f64, radius_km: f64, with_km: bool) -> String {
+    let r = super::no_negative_zero(sig(km / radius_km, 2));
+    if with_km {
+        format!("{r} R / {} km", super::no_negative_zero(sig(km, 2)))
+    } else {
+        format!("{r} R")
+    }
 }
 
 fn projection(
@@ -269,26 +311,77 @@ fn projection(
     .flatten()
     .map(|(c, pts)| (c, pts.iter().map(pick).collect()))
     .collect();
-    let block = Block::default().borders(Borders::NONE).title(Line::styled(
-        format!("{name}  ±{} R", sig(extent / set.body_radius_km, 3)),
-        t.dim(),
-    ));
-    let inner = block.inner(area);
+    let [canvas_a, ticks_a] =
+        Layout::vertical([Constraint::Min(2), Constraint::Length(1)]).areas(area);
+    let mut title = format!(
+        "{name}: {} ±{} R",
+        &name[1..],
+        sig(extent / set.body_radius_km, 3)
+    );
+    let km = format!(" (R = {} km)", sig(set.body_radius_km, 4));
+    if title.chars().count() + km.chars().count() < canvas_a.width as usize {
+        title.push_str(&km);
+    }
+    let block = Block::default()
+        .borders(Borders::NONE)
+        .title(Line::styled(title, t.dim()));
+    let inner = block.inner(canvas_a);
     let (xb, yb) = square_bounds(inner, extent);
+    // The x axis under the plot: its ends and its middle, in body radii (and km with room).
+    let with_km = ticks_a.width >= 44;
+    let (lo, hi) = (
+        tick_label(xb[0], set.body_radius_km, with_km),
+        tick_label(xb[1], set.body_radius_km, with_km),
+    );
+    // One column short of the pane, so the two projections' ticks do not run together.
+    let w = (ticks_a.width as usize).saturating_sub(1);
+    let mid = format!("{} = 0", &name[..1]);
+    let gap = w.saturating_sub(lo.chars().count() + hi.chars().count() + mid.chars().count());
+    let ticks = format!(
+        "{lo}{:l$}{mid}{:r$}{hi}",
+        "",
+        "",
+        l = gap / 2,
+        r = gap - gap / 2
+    );
+    f.render_widget(
+        Paragraph::new(Line::styled(super::truncate(&ticks, w), t.dim())),
+        ticks_a,
+    );
     let body = disk(set.body_radius_km, xb, inner);
     let r0 = [set.r0.x, set.r0.y, set.r0.z];
     let rf = [set.rf.x, set.rf.y, set.rf.z];
     let (p0, pf) = (pick(&r0), pick(&rf));
     let body_color = t.body_color();
     let end_color = t.endpoint_color();
+    let mono = t.is_mono();
+    let [kepler_s, guess_s, _] = arc_symbols(t);
+    let arc_glyphs: Vec<Option<&'static str>> = [
+        Some(kepler_s),
+        set.guess.as_ref().map(|_| guess_s),
+        set.solution.as_ref().map(|_| ""),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|g| (mono && !g.is_empty()).then_some(g))
+    .collect();
     let canvas = Canvas::default()
         .block(block)
         .marker(Marker::Braille)
         .x_bounds(xb)
         .y_bounds(yb)
         .paint(move |ctx| {
-            for (c, pts) in &arcs {
-                ctx.draw(&Points::new(pts, *c));
+            for (k, (c, pts)) in arcs.iter().enumerate() {
+                // Without colour the guesses are spaced glyphs, the solution a line.
+                let glyph = arc_glyphs.get(k).copied().flatten();
+                match glyph {
+                    Some(g) => {
+                        for p in pts.iter().step_by((pts.len() / 40).max(1)) {
+                            ctx.print(p.0, p.1, Span::styled(g, Style::new().fg(*c)));
+                        }
+                    }
+                    None => ctx.draw(&Points::new(pts, *c)),
+                }
                 ctx.layer();
             }
             // The body on top: it hides the part of an arc behind it.
@@ -298,7 +391,7 @@ fn projection(
             ctx.print(p0.0, p0.1, Span::styled("●", Style::new().fg(end_color)));
             ctx.print(pf.0, pf.1, Span::styled("◆", Style::new().fg(end_color)));
         });
-    f.render_widget(canvas, area);
+    f.render_widget(canvas, canvas_a);
 }
 
 fn bench(f: &mut Frame, app: &App, area: Rect) {
@@ -376,7 +469,7 @@ fn chart(
         .filter(|(_, p)| !p.is_empty())
         .map(|(m, p)| {
             Dataset::default()
-                .marker(Marker::Braille)
+                .marker(t.method_marker(*m))
                 .graph_type(GraphType::Line)
                 .style(Style::new().fg(t.method_color(*m)))
                 .data(p)

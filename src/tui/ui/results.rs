@@ -9,7 +9,7 @@
 use super::{kms, pane_block, sci, sig};
 use crate::scenario::tour::{TourTotal, tour_total};
 use crate::scenario::{LegResult, VariantResult};
-use crate::solve::{Method, Outcome, Solution, Stage, StageRun, StartPoint, Status};
+use crate::solve::{Leg, Method, Outcome, Solution, Stage, StageRun, StartPoint, Status};
 use crate::tui::app::{App, Pane};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -36,6 +36,14 @@ fn ratio(reference: Option<f64>, t: f64) -> String {
         }
         _ => "—".into(),
     }
+}
+
+/// How many columns the Results table has room for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Tier {
+    Full,
+    Medium,
+    Narrow,
 }
 
 pub fn draw(f: &mut Frame, app: &App, area: Rect) {
@@ -103,25 +111,41 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
 
     let sol_of =
         |m: Method| -> Option<&VariantResult> { res.get(m).and_then(|r| r.variants.get(variant)) };
+    // Speed-ups compare only methods that both converged.
     let secs = |m: Method| {
         sol_of(m)
             .and_then(|v| v.solution.as_ref().ok())
+            .filter(|s| s.converged)
             .map(|s| s.seconds)
     };
     let (t_sn, t_hl) = (secs(Method::Sn), secs(Method::Hl));
-    // Narrow panes keep the total Δv only; the detail lines give departure and arrival.
-    let full = table_a.width >= 78;
-    let keep = |k: usize| full || !(k == 2 || k == 3);
+    // Three widths: every column; from 56 cells (the right column of a 100-column terminal)
+    // every Δv but without iterations and propagations (the detail line gives them), with
+    // shorter headers; below, the total Δv only (the detail line gives departure and arrival).
+    let tier = if table_a.width >= 78 {
+        Tier::Full
+    } else if table_a.width >= 56 {
+        Tier::Medium
+    } else {
+        Tier::Narrow
+    };
+    let keep = |k: usize| match tier {
+        Tier::Full => true,
+        Tier::Medium => !(k == 6 || k == 7),
+        Tier::Narrow => !(k == 2 || k == 3),
+    };
     let pick = |cells: Vec<Cell<'static>>| super::kept(cells, keep);
-    let header = Row::new(pick(
-        [
+    let headers = match tier {
+        Tier::Full => [
             "method", "conv", "Δv dep", "Δv arr", "Δv tot", "miss km", "iter", "prop", "ms", "×sn",
             "×hl",
-        ]
-        .map(Cell::from)
-        .to_vec(),
-    ))
-    .style(t.header());
+        ],
+        _ => [
+            "meth", "conv", "Δv dep", "Δv arr", "Δv tot", "miss", "it", "prop", "ms", "×sn", "×hl",
+        ],
+    };
+    let header = Row::new(pick(headers.map(Cell::from).to_vec())).style(t.header());
+    let ms_digits = if tier == Tier::Medium { 2 } else { 3 };
     let running_leg = app.running.as_ref().is_some_and(|r| !r.bench);
     let rows: Vec<Row> = methods
         .iter()
@@ -151,19 +175,19 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                             Cell::from(Span::styled(sci(s.miss_km), miss_style)),
                             Cell::from(s.iterations.to_string()),
                             Cell::from((s.propagations + s.stm_propagations).to_string()),
-                            Cell::from(sig(s.seconds * 1e3, 3)),
-                            Cell::from(ratio(t_sn, s.seconds)),
-                            Cell::from(ratio(t_hl, s.seconds)),
+                            Cell::from(sig(s.seconds * 1e3, ms_digits)),
+                            Cell::from(ratio(t_sn.filter(|_| s.converged), s.seconds)),
+                            Cell::from(ratio(t_hl.filter(|_| s.converged), s.seconds)),
                         ]))
                     }
                 },
             }
         })
         .collect();
-    let widths: Vec<Constraint> = if full {
-        vec![6, 5, 7, 7, 7, 8, 5, 5, 6, 5, 5]
-    } else {
-        vec![6, 4, 7, 7, 4, 4, 6, 4, 4]
+    let widths: Vec<Constraint> = match tier {
+        Tier::Full => vec![6, 5, 7, 7, 7, 8, 5, 5, 6, 5, 5],
+        Tier::Medium => vec![4, 4, 7, 7, 7, 6, 5, 4, 4],
+        Tier::Narrow => vec![6, 4, 7, 7, 4, 4, 6, 4, 4],
     }
     .into_iter()
     .map(Constraint::Length)
@@ -187,7 +211,14 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     match sol_of(m) {
         Some(v) => match &v.solution {
             Ok(s) => {
-                lines.extend(solution_lines(app, s));
+                lines.extend(solution_lines(app, s, &v.leg));
+                if tier == Tier::Medium {
+                    lines.push(Line::raw(format!(
+                        "{} iterations, {} propagations",
+                        s.iterations,
+                        s.propagations + s.stm_propagations
+                    )));
+                }
                 if v.dv_total_km_s.is_some() {
                     lines.push(Line::raw(format!(
                         "Δv departure {} + arrival {} = {} km/s",
@@ -197,10 +228,17 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                     )));
                 }
             }
-            Err(e) => lines.push(Line::styled(format!("{m}: {e}"), t.bad())),
+            Err(e) => lines.push(Line::styled(
+                format!("{m}: {}", super::readable(&e.to_string())),
+                t.bad(),
+            )),
         },
         None => lines.push(Line::styled(format!("{m}: not solved"), t.dim())),
     }
+    lines.push(Line::styled(
+        "units: Δv km/s, miss km, time ms; ? explains ×sn ×hl",
+        t.dim(),
+    ));
     f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }), detail_a);
 
     if tour_h > 0 {
@@ -208,7 +246,25 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     }
 }
 
-fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
+/// The cause of an arc through the body, first and in body radii: "the arc falls into
+/// jupiter: closest approach r = 0.31 R (22 160 km), below the leg's minimum of 1 R".
+pub fn impact_line(s: &Solution, leg: &Leg) -> Option<String> {
+    let r = leg.body.radius_km;
+    let passes_below = s.status == Status::Impact || s.impact;
+    if !passes_below || !s.min_radius_km.is_finite() || r <= 0.0 {
+        return None;
+    }
+    Some(format!(
+        "the arc falls into {}: closest approach r = {} R ({} km), below the leg's minimum \
+         of {} R",
+        leg.body.name,
+        sig(s.min_radius_km / r, 3),
+        sig(s.min_radius_km, 4),
+        sig(leg.min_radius() / r, 3)
+    ))
+}
+
+fn solution_lines(app: &App, s: &Solution, leg: &Leg) -> Vec<Line<'static>> {
     let t = &app.theme;
     let mut lines = vec![Line::from(vec![
         Span::styled(format!("{} ", s.method), t.method(s.method)),
@@ -220,6 +276,10 @@ fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
             sig((s.v0 - s.kepler_v0).norm(), 3)
         )),
     ])];
+    let impact = impact_line(s, leg);
+    if let Some(cause) = &impact {
+        lines.push(Line::styled(cause.clone(), t.bad()));
+    }
     if s.status == Status::NotConverged {
         lines.push(Line::styled(
             format!("stopped at a miss of {} km", sci(s.miss_km)),
@@ -235,7 +295,7 @@ fn solution_lines(app: &App, s: &Solution) -> Vec<Line<'static>> {
             lines.push(Line::styled(stage_chain(&s.stages), t.dim()));
         }
     } else if let Some(msg) = &s.message {
-        lines.push(Line::styled(msg.clone(), t.bad()));
+        lines.push(Line::styled(super::readable(msg), t.bad()));
     }
     lines
 }
@@ -300,10 +360,12 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
         .flat_map(|r| r.by_method.iter().cloned())
         .collect();
     let totals: Vec<TourTotal> = methods.iter().map(|&m| tour_total(m, &all)).collect();
+    // Speed-ups compare only methods that converged on every leg they solved.
+    let all_converged = |x: &TourTotal| x.legs > 0 && x.converged_legs == x.legs;
     let time_of = |m: Method| {
         totals
             .iter()
-            .find(|x| x.method == m && x.legs > 0)
+            .find(|x| x.method == m && all_converged(x))
             .map(|x| x.seconds)
     };
     let (t_sn, t_hl) = (time_of(Method::Sn), time_of(Method::Hl));
@@ -327,10 +389,10 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
                     format!("{}/{}", x.converged_legs, x.legs),
                     conv_style,
                 )),
-                Cell::from(format!("{:.4}", x.dv_total_km_s)),
+                Cell::from(super::fixed(x.dv_total_km_s, 4)),
                 Cell::from(sig(x.seconds * 1e3, 3)),
-                Cell::from(ratio(t_sn, x.seconds)),
-                Cell::from(ratio(t_hl, x.seconds)),
+                Cell::from(ratio(t_sn.filter(|_| all_converged(x)), x.seconds)),
+                Cell::from(ratio(t_hl.filter(|_| all_converged(x)), x.seconds)),
             ])
         })
         .collect();
