@@ -1451,3 +1451,167 @@ fn saving_over_the_default_tour_or_another_file_asks_first() {
     assert_eq!(std::fs::read_to_string(&other).unwrap(), "precious");
     assert_eq!(a.source, Source::File(user.join("jovian-tour.toml")));
 }
+
+// ---- styles: what text snapshots cannot see -------------------------------------------
+
+/// Rows `rows` of a frame of `a` at `w` x `h`, each row's text followed by its styled runs
+/// (cells of one style next to each other, default-styled cells left out):
+/// `  3..40 fg=White bg=Blue +BOLD`.
+fn styled_rows(a: &App, w: u16, h: u16, rows: std::ops::Range<u16>) -> String {
+    use ratatui::style::Style;
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| j2lambert::tui::ui::draw(f, a)).unwrap();
+    let buf = t.backend().buffer().clone();
+    let text = buffer_text(&buf);
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = String::new();
+    for y in rows {
+        out.push_str(&format!("{:>2}|{}\n", y, lines[y as usize]));
+        let mut x = 0;
+        while x < w {
+            let style = buf[(x, y)].style();
+            let start = x;
+            while x < w && buf[(x, y)].style() == style {
+                x += 1;
+            }
+            if style == Style::default() {
+                continue;
+            }
+            let mut d = String::new();
+            if let Some(c) = style.fg.filter(|c| *c != Color::Reset) {
+                d += &format!(" fg={c:?}");
+            }
+            if let Some(c) = style.bg.filter(|c| *c != Color::Reset) {
+                d += &format!(" bg={c:?}");
+            }
+            if !style.add_modifier.is_empty() {
+                d += &format!(" +{:?}", style.add_modifier);
+            }
+            if !d.is_empty() {
+                out.push_str(&format!("    {start}..{x}{d}\n"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn style_snapshot_of_the_selected_row() {
+    let mut a = solved_app();
+    a.leg_sel = 1;
+    let s = styled_rows(&a, 80, 24, 1..7);
+    // The selected row (y = 4) is highlighted, and only it.
+    let runs_of = |y: &str| -> String {
+        s.lines()
+            .skip_while(|l| !l.starts_with(y))
+            .skip(1)
+            .take_while(|l| !l.contains('|') || l.starts_with("    "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert!(
+        runs_of(" 4|").contains("1..79 fg=White bg=Blue +BOLD"),
+        "{s}"
+    );
+    for y in [" 3|", " 5|", " 6|"] {
+        assert!(!runs_of(y).contains("bg="), "{y}: {s}");
+    }
+    insta::assert_snapshot!("style_selected_row", s);
+    // Unfocused, the selection is bold only; without colour it is reversed.
+    a.set_focus(Pane::Results);
+    a.set_focus(Pane::Legs);
+    a.theme = Theme {
+        palette: Palette::Mono,
+    };
+    let mono = styled_rows(&a, 80, 24, 4..5);
+    assert!(mono.contains("REVERSED"), "{mono}");
+}
+
+#[test]
+fn style_snapshot_of_an_error_popup() {
+    let mut a = solved_app();
+    a.update(Event::Opened(
+        "tours/bad.toml".into(),
+        Err("tours/bad.toml: line 4: expected a string".into()),
+    ));
+    let s = styled_rows(&a, 80, 24, 6..18);
+    assert!(
+        s.contains("fg=LightRed"),
+        "the popup's border and title are red: {s}"
+    );
+    insta::assert_snapshot!("style_error_popup", s);
+}
+
+#[test]
+fn style_snapshot_of_the_residual_plot() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Plots);
+    a.plot = PlotKind::Residual;
+    let s = styled_rows(&a, 80, 24, 1..23);
+    for c in ["Green", "Yellow", "LightBlue", "Magenta"] {
+        assert!(s.contains(&format!("fg={c}")), "a {c} method line: {s}");
+    }
+    insta::assert_snapshot!("style_residual_plot", s);
+}
+
+#[test]
+fn no_color_residual_plot_tells_the_methods_apart_by_glyph() {
+    let mut a = solved_app();
+    a.theme = Theme {
+        palette: Palette::Mono,
+    };
+    a.set_focus(Pane::Plots);
+    a.plot = PlotKind::Residual;
+    let text = screen(&mut a, 100, 30);
+    for legend in ["⠶ fast", "• dnn", "█ sn", "▄ hl", "▘▘ tolerance"] {
+        assert!(text.contains(legend), "{legend} missing:\n{text}");
+    }
+    let plot: String = text.lines().skip(2).take(24).collect();
+    for glyph in ['•', '█', '▄'] {
+        assert!(plot.contains(glyph), "{glyph} not drawn:\n{text}");
+    }
+    assert!(
+        plot.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)),
+        "fast in Braille:\n{text}"
+    );
+    a.plot = PlotKind::Trajectory;
+    let text = screen(&mut a, 100, 30);
+    assert!(
+        text.contains("· Kepler guess") && text.contains("+ DNN guess"),
+        "{text}"
+    );
+}
+
+#[test]
+fn legs_status_counts_variants_and_ticks_only_real_solutions() {
+    let mut a = solved_app();
+    let set = |a: &mut App, leg: usize, variant: usize, status: Status, impact: bool| {
+        let id = a.legs[leg].id;
+        for r in &mut a.results.get_mut(&id).unwrap().by_method {
+            if let Some(Ok(s)) = r.variants.get_mut(variant).map(|v| v.solution.as_mut()) {
+                s.status = status;
+                s.converged = status == Status::Converged;
+                s.impact = impact;
+            }
+        }
+    };
+    // Leg 1: its only variant passes through Jupiter for every method.
+    set(&mut a, 0, 0, Status::Impact, true);
+    // Leg 3: variant 0 fails everywhere, variant 1 only impacts.
+    set(&mut a, 2, 0, Status::NotConverged, false);
+    set(&mut a, 2, 1, Status::Impact, true);
+    let row = |text: &str, n: &str| {
+        text.lines()
+            .find(|l| l.starts_with(&format!("│{n}  ")))
+            .unwrap()
+            .to_string()
+    };
+    let text = screen(&mut a, 80, 24);
+    assert!(row(&text, "1").contains(" 1⚠"), "{text}");
+    assert!(
+        !row(&text, "1").contains('✓'),
+        "no tick through the planet: {text}"
+    );
+    assert!(row(&text, "3").contains("11✓ 1✗ 1⚠"), "{text}");
+    assert!(row(&text, "2").contains("2✓"), "{text}");
+}
