@@ -374,6 +374,11 @@ fn snapshot_file_that_fails_to_open_changes_nothing() {
     a.update(Event::Opened("tours/bad.toml".into(), Err(err)));
     insta::assert_snapshot!(screen(&mut a, 80, 24));
     a.update(Event::char('z'));
+    assert!(
+        matches!(a.popup, Some(Popup::Error { .. })),
+        "z does nothing"
+    );
+    a.update(key(KeyCode::Esc));
     assert_eq!(a.popup, None);
     assert_eq!(a.scenario, jovian().scenario);
     assert_eq!(a.results, before, "nothing solved is lost");
@@ -502,7 +507,8 @@ fn results_follow_their_leg_through_reorder_duplicate_and_delete() {
     assert!(a.dirty);
     a.update(Event::char('q'));
     assert!(!a.should_quit, "unsaved changes: q asks first");
-    a.update(Event::char('q'));
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+    a.update(Event::char('y'));
     assert!(a.should_quit);
 }
 
@@ -512,6 +518,9 @@ fn picking_a_body_replans_every_leg() {
     a.set_focus(Pane::Bodies);
     a.update(key(KeyCode::Down)); // earth
     a.update(key(KeyCode::Enter));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter", "Enter only asks");
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+    a.update(Event::char('y'));
     assert_eq!(a.body.as_ref().unwrap().name, "earth");
     assert!(
         a.legs.iter().all(|l| l.planned.is_err()),
@@ -647,7 +656,7 @@ fn event_loop_open_edit_solve_cancel_resize_save_quit() {
     let text = buffer_text(term.backend().buffer());
     assert!(text.contains("Legs"), "{text}");
     assert!(text.contains("saved"), "{text}");
-    assert!(text.contains("✓ 4/4"), "{text}");
+    assert!(text.contains("1✓"), "one variant, converged: {text}");
 }
 
 #[test]
@@ -716,7 +725,7 @@ fn capture_command_prints_the_main_screen_after_solving_the_first_leg() {
         "Ganymede to Europa",
         "fast",
         "hl",
-        "✓ 4/4",
+        "1✓",
         "Whole tour",
     ] {
         assert!(text.contains(want), "{want} missing:\n{text}");
@@ -1116,13 +1125,18 @@ fn keys_cycle_panes_and_plots_move_and_delete_legs_and_close_popups() {
     assert_eq!(a.popup, Some(Popup::Help));
     a.update(key(KeyCode::Esc));
 
-    // An error closes on any key, which does nothing else; Ctrl-C quits from any popup.
+    // An error closes on Esc or Enter only; other keys do nothing (the popup stays);
+    // Ctrl-C quits from any popup when nothing is unsaved.
     a.popup = Some(Popup::Error {
         title: "t".into(),
         text: "x".into(),
     });
     let effects = a.update(Event::char('r'));
-    assert!(effects.is_empty() && a.running.is_none() && a.popup.is_none());
+    assert!(effects.is_empty() && a.running.is_none());
+    assert!(matches!(a.popup, Some(Popup::Error { .. })));
+    a.update(key(KeyCode::Enter));
+    assert!(a.popup.is_none());
+    a.dirty = false;
     a.update(Event::char('o'));
     let effects = a.update(Event::ctrl('c'));
     assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
@@ -1155,4 +1169,450 @@ fn results_say_impact_and_wrong_family_in_the_conv_column() {
     assert!(row("fast").contains(" imp "), "{text}");
     assert!(row("dnn").contains(" fam "), "{text}");
     assert!(row("sn").contains(" yes "), "{text}");
+}
+
+// ---- keys that must not destroy or swallow -------------------------------------------
+
+#[test]
+fn an_error_popup_takes_only_its_own_keys_and_passes_nothing_through() {
+    let mut a = solved_app();
+    let before = (a.scenario.clone(), a.results.clone());
+    a.update(Event::Opened(
+        "tours/missing.toml".into(),
+        Err("no scenario 'tours/missing.toml'".into()),
+    ));
+    for c in [
+        'a', 's', 'r', 'R', 'x', 'x', 'd', 'q', 'b', 'u', 'n', 'o', ' ',
+    ] {
+        let effects = a.update(Event::char(c));
+        assert!(effects.is_empty(), "{c}: {effects:?}");
+        assert!(
+            matches!(a.popup, Some(Popup::Error { .. })),
+            "{c} closed it"
+        );
+    }
+    a.update(key(KeyCode::Tab));
+    a.update(key(KeyCode::Down));
+    assert!(matches!(a.popup, Some(Popup::Error { .. })));
+    assert!(!a.dirty && a.running.is_none() && !a.should_quit);
+    assert_eq!((a.scenario.clone(), a.results.clone()), before);
+    // Its own key closes it and does nothing else; the next key is a command again.
+    let effects = a.update(key(KeyCode::Enter));
+    assert!(effects.is_empty() && a.popup.is_none());
+    assert_eq!(a.scenario, before.0, "Enter did not edit a leg");
+    a.update(Event::char('a'));
+    assert_eq!(a.legs.len(), 5);
+}
+
+#[test]
+fn ctrl_c_with_unsaved_changes_asks_like_q() {
+    let mut a = app();
+    let effects = a.update(Event::ctrl('c'));
+    assert!(a.should_quit, "nothing unsaved: quits at once");
+    assert!(matches!(effects[..], [Effect::Cancel, Effect::Quit]));
+
+    let mut a = app();
+    a.update(Event::char('a'));
+    assert!(a.dirty);
+    for no in [Event::char('n'), key(KeyCode::Esc)] {
+        let effects = a.update(Event::ctrl('c'));
+        assert!(effects.is_empty() && !a.should_quit);
+        assert!(matches!(a.popup, Some(Popup::Confirm { .. })));
+        a.update(Event::char('r')); // not its key: nothing
+        assert!(a.running.is_none() && a.popup.is_some());
+        a.update(no);
+        assert!(!a.should_quit && a.popup.is_none());
+    }
+    // From inside another popup too; a second Ctrl-C answers yes.
+    a.update(key(KeyCode::Enter)); // the edit form
+    a.update(Event::ctrl('c'));
+    assert!(matches!(a.popup, Some(Popup::Confirm { .. })) && !a.should_quit);
+    let effects = a.update(Event::ctrl('c'));
+    assert!(a.should_quit && matches!(effects[..], [Effect::Cancel, Effect::Quit]));
+    let mut b = app();
+    b.update(Event::char('a'));
+    b.update(Event::char('q'));
+    b.update(Event::char('y'));
+    assert!(b.should_quit);
+}
+
+#[test]
+fn switching_the_body_asks_first_and_undo_switches_back() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Bodies);
+    a.update(key(KeyCode::Down));
+    a.update(key(KeyCode::Enter));
+    let Some(Popup::Confirm { title, .. }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(title.contains("earth"), "{title}");
+    a.update(key(KeyCode::Esc));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter");
+    assert!(!a.dirty);
+    a.update(key(KeyCode::Enter));
+    a.update(Event::char('y'));
+    assert_eq!(a.body.as_ref().unwrap().name, "earth");
+    a.update(Event::char('u'));
+    assert_eq!(a.body.as_ref().unwrap().name, "jupiter");
+    assert!(a.legs.iter().all(|l| l.planned.is_ok()));
+    assert!(!a.dirty, "back to the file as loaded");
+    assert!(
+        a.legs.iter().all(|l| !a.is_stale(l)),
+        "the old results fit the old body again"
+    );
+}
+
+#[test]
+fn undo_and_redo_every_edit_a_hundred_deep() {
+    let mut a = solved_app();
+    let original = a.scenario.clone();
+    let ids: Vec<u64> = a.legs.iter().map(|l| l.id).collect();
+    // Delete leg 2 (and its results), then undo: it is back, with its id and results.
+    a.leg_sel = 1;
+    a.update(Event::char('x'));
+    a.update(Event::char('x'));
+    assert_eq!(a.legs.len(), 3);
+    a.update(Event::char('u'));
+    assert_eq!(a.legs.len(), 4);
+    assert_eq!(a.scenario, original);
+    assert_eq!(a.legs.iter().map(|l| l.id).collect::<Vec<_>>(), ids);
+    assert!(a.results.contains_key(&ids[1]));
+    assert!(a.legs.iter().all(|l| !a.is_stale(l)));
+    assert!(!a.dirty);
+    a.update(Event::ctrl('r'));
+    assert_eq!(a.legs.len(), 3);
+    assert!(a.dirty);
+    a.update(Event::char('u'));
+
+    // Rename, edit, move, add: each undone in turn.
+    a.update(Event::char('n'));
+    a.update(Event::ctrl('u'));
+    typed(&mut a, "Renamed tour");
+    a.update(key(KeyCode::Enter));
+    assert_eq!(a.scenario.name, "Renamed tour");
+    a.leg_sel = 0;
+    a.update(key(KeyCode::Enter));
+    for _ in 0..4 {
+        a.update(key(KeyCode::Down));
+    }
+    a.update(Event::ctrl('u'));
+    typed(&mut a, "3 d");
+    a.update(Event::ctrl('s'));
+    assert_eq!(
+        a.scenario.legs[0].tof.as_ref().unwrap().seconds,
+        3.0 * 86400.0
+    );
+    a.update(Event::char('J'));
+    a.update(Event::char('d'));
+    assert_eq!(a.legs.len(), 5);
+    for _ in 0..4 {
+        a.update(Event::char('u'));
+    }
+    assert_eq!(a.scenario, original);
+    assert!(!a.dirty);
+    a.update(Event::char('u'));
+    assert_eq!(a.notice.as_ref().unwrap().text, "nothing to undo");
+
+    // 120 edits, all undone.
+    for _ in 0..120 {
+        a.update(Event::char('a'));
+    }
+    assert_eq!(a.legs.len(), 124);
+    for _ in 0..120 {
+        a.update(Event::char('u'));
+    }
+    assert_eq!(a.scenario, original);
+    assert_eq!(a.legs.iter().map(|l| l.id).collect::<Vec<_>>(), ids);
+}
+
+/// Runs `steps` through the real run loop and runner (file effects and all).
+fn drive(a: &mut App, steps: Vec<Step>) -> Terminal<TestBackend> {
+    let (tx, rx) = channel();
+    let mut worker = spawn_worker(library(), tx);
+    let mut term = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    let mut script = Script {
+        steps: steps.into(),
+        worker: rx,
+    };
+    run_loop(
+        &mut term,
+        a,
+        &mut script,
+        &mut Runner {
+            worker: &mut worker,
+        },
+        &|| Duration::from_secs(1),
+    )
+    .unwrap();
+    term
+}
+
+fn ev(e: Event) -> Step {
+    Step::Ev(e)
+}
+
+#[test]
+fn open_accepts_a_shipped_name_and_tab_completes_it() {
+    let mut a = app();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys("saturn-ti"));
+    steps.push(ev(key(KeyCode::Tab)));
+    let term = drive(&mut a, steps);
+    let Some(Popup::Prompt(p)) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert_eq!(
+        p.input.text, "saturn-titan",
+        "Tab completed the shipped name"
+    );
+    assert!(buffer_text(term.backend().buffer()).contains("Tab completes"));
+    drive(&mut a, vec![ev(key(KeyCode::Enter))]);
+    assert_eq!(a.popup, None, "{:?}", a.notice);
+    assert_eq!(a.source, Source::Shipped("saturn-titan".into()));
+    assert_eq!(a.body.as_ref().unwrap().name, "saturn");
+
+    // A path that is not there: an error that names it; nothing changes.
+    let before = a.scenario.clone();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys("no/such/tour.toml"));
+    steps.push(ev(key(KeyCode::Enter)));
+    drive(&mut a, steps);
+    let Some(Popup::Error { title, text }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(title.contains("no/such/tour.toml"), "{title}");
+    assert!(
+        text.contains("saturn-titan"),
+        "lists the shipped names: {text}"
+    );
+    assert_eq!(a.scenario, before);
+}
+
+#[test]
+fn tab_completes_file_names_and_lists_the_choices() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in ["tour-one.toml", "tour-two.toml", "notes.txt"] {
+        std::fs::write(dir.path().join(n), shipped::DEFAULT).unwrap();
+    }
+    let base = dir.path().display().to_string();
+    let mut a = app();
+    let mut steps = vec![ev(Event::char('o')), ev(Event::ctrl('u'))];
+    steps.extend(keys(&format!("{base}/t")));
+    steps.push(ev(key(KeyCode::Tab)));
+    let term = drive(&mut a, steps);
+    let Some(Popup::Prompt(p)) = &a.popup else {
+        panic!()
+    };
+    assert_eq!(p.input.text, format!("{base}/tour-"));
+    assert_eq!(p.candidates.len(), 2);
+    let text = buffer_text(term.backend().buffer());
+    assert!(text.contains("tour-two.toml"), "{text}");
+    let mut steps = keys("o");
+    steps.push(ev(key(KeyCode::Tab)));
+    steps.push(ev(key(KeyCode::Enter)));
+    drive(&mut a, steps);
+    assert_eq!(a.source, Source::File(dir.path().join("tour-one.toml")));
+}
+
+#[test]
+fn saving_over_the_default_tour_or_another_file_asks_first() {
+    let home = tempfile::tempdir().unwrap();
+    let user = home.path().join("scenarios");
+    let mut a = app();
+    a.user_scenario_dir = Some(user.clone());
+    a.update(Event::char('a'));
+    // s on a shipped scenario suggests the user directory's jovian-tour.toml: asks.
+    let term = drive(&mut a, vec![ev(Event::char('s')), ev(key(KeyCode::Enter))]);
+    let Some(Popup::Confirm { text, .. }) = &a.popup else {
+        panic!("{:?}", a.popup)
+    };
+    assert!(text.contains("opens at start"), "{text}");
+    assert!(buffer_text(term.backend().buffer()).contains("y or Enter yes"));
+    drive(&mut a, vec![ev(Event::char('n'))]);
+    assert!(!user.join("jovian-tour.toml").exists(), "n: nothing saved");
+    assert!(a.dirty);
+    drive(
+        &mut a,
+        vec![
+            ev(Event::char('s')),
+            ev(key(KeyCode::Enter)),
+            ev(Event::char('y')),
+        ],
+    );
+    assert!(user.join("jovian-tour.toml").exists());
+    assert!(!a.dirty);
+    // Save as over a file the scenario did not come from: asks; the file is untouched on n.
+    let other = home.path().join("mine.toml");
+    std::fs::write(&other, "precious").unwrap();
+    let mut steps = vec![ev(Event::char('S')), ev(Event::ctrl('u'))];
+    steps.extend(keys(other.to_str().unwrap()));
+    steps.push(ev(key(KeyCode::Enter)));
+    steps.push(ev(Event::char('n')));
+    drive(&mut a, steps);
+    assert_eq!(std::fs::read_to_string(&other).unwrap(), "precious");
+    assert_eq!(a.source, Source::File(user.join("jovian-tour.toml")));
+}
+
+// ---- styles: what text snapshots cannot see -------------------------------------------
+
+/// Rows `rows` of a frame of `a` at `w` x `h`, each row's text followed by its styled runs
+/// (cells of one style next to each other, default-styled cells left out):
+/// `  3..40 fg=White bg=Blue +BOLD`.
+fn styled_rows(a: &App, w: u16, h: u16, rows: std::ops::Range<u16>) -> String {
+    use ratatui::style::Style;
+    let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
+    t.draw(|f| j2lambert::tui::ui::draw(f, a)).unwrap();
+    let buf = t.backend().buffer().clone();
+    let text = buffer_text(&buf);
+    let lines: Vec<&str> = text.lines().collect();
+    let mut out = String::new();
+    for y in rows {
+        out.push_str(&format!("{:>2}|{}\n", y, lines[y as usize]));
+        let mut x = 0;
+        while x < w {
+            let style = buf[(x, y)].style();
+            let start = x;
+            while x < w && buf[(x, y)].style() == style {
+                x += 1;
+            }
+            if style == Style::default() {
+                continue;
+            }
+            let mut d = String::new();
+            if let Some(c) = style.fg.filter(|c| *c != Color::Reset) {
+                d += &format!(" fg={c:?}");
+            }
+            if let Some(c) = style.bg.filter(|c| *c != Color::Reset) {
+                d += &format!(" bg={c:?}");
+            }
+            if !style.add_modifier.is_empty() {
+                d += &format!(" +{:?}", style.add_modifier);
+            }
+            if !d.is_empty() {
+                out.push_str(&format!("    {start}..{x}{d}\n"));
+            }
+        }
+    }
+    out
+}
+
+#[test]
+fn style_snapshot_of_the_selected_row() {
+    let mut a = solved_app();
+    a.leg_sel = 1;
+    let s = styled_rows(&a, 80, 24, 1..7);
+    // The selected row (y = 4) is highlighted, and only it.
+    let runs_of = |y: &str| -> String {
+        s.lines()
+            .skip_while(|l| !l.starts_with(y))
+            .skip(1)
+            .take_while(|l| !l.contains('|') || l.starts_with("    "))
+            .collect::<Vec<_>>()
+            .join("\n")
+    };
+    assert!(
+        runs_of(" 4|").contains("1..79 fg=White bg=Blue +BOLD"),
+        "{s}"
+    );
+    for y in [" 3|", " 5|", " 6|"] {
+        assert!(!runs_of(y).contains("bg="), "{y}: {s}");
+    }
+    insta::assert_snapshot!("style_selected_row", s);
+    // Unfocused, the selection is bold only; without colour it is reversed.
+    a.set_focus(Pane::Results);
+    a.set_focus(Pane::Legs);
+    a.theme = Theme {
+        palette: Palette::Mono,
+    };
+    let mono = styled_rows(&a, 80, 24, 4..5);
+    assert!(mono.contains("REVERSED"), "{mono}");
+}
+
+#[test]
+fn style_snapshot_of_an_error_popup() {
+    let mut a = solved_app();
+    a.update(Event::Opened(
+        "tours/bad.toml".into(),
+        Err("tours/bad.toml: line 4: expected a string".into()),
+    ));
+    let s = styled_rows(&a, 80, 24, 6..18);
+    assert!(
+        s.contains("fg=LightRed"),
+        "the popup's border and title are red: {s}"
+    );
+    insta::assert_snapshot!("style_error_popup", s);
+}
+
+#[test]
+fn style_snapshot_of_the_residual_plot() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Plots);
+    a.plot = PlotKind::Residual;
+    let s = styled_rows(&a, 80, 24, 1..23);
+    for c in ["Green", "Yellow", "LightBlue", "Magenta"] {
+        assert!(s.contains(&format!("fg={c}")), "a {c} method line: {s}");
+    }
+    insta::assert_snapshot!("style_residual_plot", s);
+}
+
+#[test]
+fn no_color_residual_plot_tells_the_methods_apart_by_glyph() {
+    let mut a = solved_app();
+    a.theme = Theme {
+        palette: Palette::Mono,
+    };
+    a.set_focus(Pane::Plots);
+    a.plot = PlotKind::Residual;
+    let text = screen(&mut a, 100, 30);
+    for legend in ["⠶ fast", "• dnn", "█ sn", "▄ hl", "▘▘ tolerance"] {
+        assert!(text.contains(legend), "{legend} missing:\n{text}");
+    }
+    let plot: String = text.lines().skip(2).take(24).collect();
+    for glyph in ['•', '█', '▄'] {
+        assert!(plot.contains(glyph), "{glyph} not drawn:\n{text}");
+    }
+    assert!(
+        plot.chars().any(|c| ('\u{2801}'..='\u{28ff}').contains(&c)),
+        "fast in Braille:\n{text}"
+    );
+    a.plot = PlotKind::Trajectory;
+    let text = screen(&mut a, 100, 30);
+    assert!(
+        text.contains("· Kepler guess") && text.contains("+ DNN guess"),
+        "{text}"
+    );
+}
+
+#[test]
+fn legs_status_counts_variants_and_ticks_only_real_solutions() {
+    let mut a = solved_app();
+    let set = |a: &mut App, leg: usize, variant: usize, status: Status, impact: bool| {
+        let id = a.legs[leg].id;
+        for r in &mut a.results.get_mut(&id).unwrap().by_method {
+            if let Some(Ok(s)) = r.variants.get_mut(variant).map(|v| v.solution.as_mut()) {
+                s.status = status;
+                s.converged = status == Status::Converged;
+                s.impact = impact;
+            }
+        }
+    };
+    // Leg 1: its only variant passes through Jupiter for every method.
+    set(&mut a, 0, 0, Status::Impact, true);
+    // Leg 3: variant 0 fails everywhere, variant 1 only impacts.
+    set(&mut a, 2, 0, Status::NotConverged, false);
+    set(&mut a, 2, 1, Status::Impact, true);
+    let row = |text: &str, n: &str| {
+        text.lines()
+            .find(|l| l.starts_with(&format!("│{n}  ")))
+            .unwrap()
+            .to_string()
+    };
+    let text = screen(&mut a, 80, 24);
+    assert!(row(&text, "1").contains(" 1⚠"), "{text}");
+    assert!(
+        !row(&text, "1").contains('✓'),
+        "no tick through the planet: {text}"
+    );
+    assert!(row(&text, "3").contains("7✓ 1✗ 1⚠"), "{text}");
+    assert!(row(&text, "2").contains("2✓"), "{text}");
 }
