@@ -4,9 +4,9 @@
 //! top level (name, body, solver, moons) is unusable.
 
 use super::output::print_text;
-use super::scenario_arg::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scenario::plan::Plan;
+use crate::scenario::resolve::load_scenario;
 use crate::scenario::time::utc_text;
 
 /// Arguments of `j2lambert check`.

@@ -23,7 +23,6 @@ pub mod progress;
 pub mod propagate;
 pub mod run;
 pub mod samples;
-pub mod scenario_arg;
 pub mod solve;
 pub mod train;
 pub mod transfer;
@@ -159,22 +158,7 @@ impl Outcome {
     }
 }
 
-/// An error and its causes on one line, `error: cause: cause` (anyhow's `{:#}` form), where a
-/// cause whose text the line already holds is left out: some errors repeat their source's
-/// message in their own.
-pub fn error_chain(e: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in e.chain() {
-        let text = cause.to_string();
-        if line.is_empty() {
-            line = text;
-        } else if !line.contains(&text) {
-            line += ": ";
-            line += &text;
-        }
-    }
-    line
-}
+pub use crate::error_text::error_chain;
 
 /// Runs a parsed command line.
 pub fn run(cli: Cli) -> CmdResult {

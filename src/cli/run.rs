@@ -11,10 +11,10 @@
 
 use super::output::print_text;
 use super::parse;
-use super::scenario_arg::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scenario::plan::Plan;
 use crate::scenario::report::LegReport;
+use crate::scenario::resolve::load_scenario;
 use crate::scenario::time::utc_text;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
 use crate::scenario::{Issue, LegResult};

@@ -1,8 +1,8 @@
 //! `j2lambert tui [SCENARIO]` (and `j2lambert` alone): the terminal UI; `j2lambert tui
 //! --forms FILE`: the Fig. 3 training curves of a `j2lambert forms` report.
 
-use super::scenario_arg::{ScenarioOrigin, load_scenario};
 use super::{BadInput, CmdResult, Outcome};
+use crate::scenario::resolve::{ScenarioOrigin, load_scenario};
 use crate::scenario::{Scenario, shipped};
 use crate::tui::app::Source;
 use std::sync::Arc;

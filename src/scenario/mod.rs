@@ -26,6 +26,7 @@ pub mod load;
 pub mod moons;
 pub mod plan;
 pub mod report;
+pub mod resolve;
 pub mod save;
 pub mod shipped;
 pub mod source;

@@ -39,8 +39,8 @@ pub mod theme;
 pub mod ui;
 pub mod worker;
 
-use crate::cli::scenario_arg::{ScenarioOrigin, load_scenario};
 use crate::learn::library::ModelLibrary;
+use crate::scenario::resolve::{ScenarioOrigin, load_scenario};
 use crate::scenario::{Loaded, Scenario};
 use app::{App, Effect, Source};
 use event::Event;
@@ -119,7 +119,7 @@ impl Runner<'_> {
                             };
                             (Box::new(loaded), source)
                         })
-                        .map_err(|e| crate::cli::error_chain(&e));
+                        .map_err(|e| crate::error_text::error_chain(&e));
                     Event::Opened(name, result)
                 }
                 Effect::Save {

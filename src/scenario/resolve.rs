@@ -1,7 +1,7 @@
 //! The SCENARIO argument of `check`, `run` and `tui`: a file path, else a file of the user
 //! scenario directory, else a shipped scenario by name ("jovian-tour").
 
-use crate::scenario::{Loaded, Scenario, shipped};
+use super::{Loaded, Scenario, shipped};
 use std::path::{Path, PathBuf};
 
 /// Where a scenario came from, so that a save goes back to the right place.
