@@ -21,6 +21,7 @@ use j2lambert::tui::{fig3, fig3_run};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
 use ratatui::style::Color;
+use ratatui::text::Span;
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, channel};
 use std::time::Duration;
@@ -423,7 +424,10 @@ fn colours(theme: Theme) -> Vec<Color> {
         a.set_focus(pane);
         a.plot = plot;
         let mut t = Terminal::new(TestBackend::new(160, 44)).unwrap();
-        t.draw(|f| j2lambert::tui::ui::draw(f, &a)).unwrap();
+        t.draw(|f| {
+            j2lambert::tui::ui::draw(f, &a);
+        })
+        .unwrap();
         for c in t.backend().buffer().content() {
             out.push(c.fg);
             out.push(c.bg);
@@ -1461,7 +1465,10 @@ fn saving_over_the_default_tour_or_another_file_asks_first() {
 fn styled_rows(a: &App, w: u16, h: u16, rows: std::ops::Range<u16>) -> String {
     use ratatui::style::Style;
     let mut t = Terminal::new(TestBackend::new(w, h)).unwrap();
-    t.draw(|f| j2lambert::tui::ui::draw(f, a)).unwrap();
+    t.draw(|f| {
+        j2lambert::tui::ui::draw(f, a);
+    })
+    .unwrap();
     let buf = t.backend().buffer().clone();
     let text = buffer_text(&buf);
     let lines: Vec<&str> = text.lines().collect();
@@ -1615,4 +1622,469 @@ fn legs_status_counts_variants_and_ticks_only_real_solutions() {
     );
     assert!(row(&text, "3").contains("7✓ 1✗ 1⚠"), "{text}");
     assert!(row(&text, "2").contains("2✓"), "{text}");
+}
+
+// ---- flybys ----------------------------------------------------------------------------
+
+/// Three legs joined by two flybys (Callisto, then Ganymede at 200 km at least), then a
+/// rendezvous with Europa.
+const FLYBY_TOUR: &str = r#"
+name = "flybys"
+body = "jupiter"
+epoch = "2031-07-04T12:00:00Z"
+
+[[legs]]
+name = "Ganymede to Callisto"
+departure = { moon = "Ganymede" }
+arrival = { flyby = "Callisto" }
+tof = "6 d"
+
+[[legs]]
+name = "Callisto to Ganymede"
+departure = "previous"
+arrival = { flyby = "Ganymede", min_altitude_km = 200 }
+tof = "7 d"
+
+[[legs]]
+name = "Ganymede to Europa"
+departure = { flyby = "Ganymede" }
+arrival = { moon = "Europa" }
+arrive_epoch = "2031-07-20T00:00:00Z"
+"#;
+
+fn flyby_app() -> App {
+    App::new(
+        library(),
+        Theme::default(),
+        Scenario::parse(FLYBY_TOUR, "flybys.toml").unwrap(),
+        Source::File("flybys.toml".into()),
+    )
+}
+
+/// v∞ of `v` km/s turned by `deg` degrees from +x in the xy plane.
+fn vinf(v: f64, deg: f64) -> Vector3<f64> {
+    let d = deg.to_radians();
+    Vector3::new(v * d.cos(), v * d.sin(), 0.0)
+}
+
+/// Fake results for the flyby tour whose v∞ are set by hand: at Callisto 5 km/s in, 5.1 out,
+/// turned by `turn_callisto` degrees; at Ganymede 5 in, 5 out, turned by `turn_ganymede`.
+/// With Callisto's μ = 7179.3 km³/s², r_p = 2410.3 + 100 km, δmax ≈ 11.7°; with Ganymede's
+/// μ = 9887.8, r_p = 2631.2 + 200 km, δmax ≈ 14.1°. Burns of their own only at the tour's ends,
+/// as the library gives them (a flyby end has none).
+fn with_flyby_results(app: &mut App, turn_callisto: f64, turn_ganymede: f64) {
+    let slots: Vec<_> = app.legs.clone();
+    let plans: Vec<_> = slots.iter().map(|s| s.planned.clone().unwrap()).collect();
+    let moon_v = |k: usize| plans[k].arrival_flyby.as_ref().unwrap().moon_velocity;
+    let v0 = [
+        Vector3::new(7.5, 1.25, 0.01),
+        moon_v(0) + vinf(5.1, turn_callisto),
+        moon_v(1) + vinf(5.0, turn_ganymede),
+    ];
+    let vf = [
+        moon_v(0) + vinf(5.0, 0.0),
+        moon_v(1) + vinf(5.0, 0.0),
+        Vector3::new(-3.0, 9.0, 0.1),
+    ];
+    for (k, (slot, p)) in slots.iter().zip(&plans).enumerate() {
+        for &m in Method::ALL {
+            let variants = p
+                .variants
+                .iter()
+                .enumerate()
+                .map(|(j, leg)| {
+                    let mut s = fake_solution(m, leg, j, true);
+                    s.v0 = v0[k];
+                    s.vf = vf[k];
+                    let dep = (!p.departs_by_flyby).then_some(1.25);
+                    let arr = p.arrival_flyby.is_none().then_some(2.5);
+                    VariantResult {
+                        leg: leg.clone(),
+                        solution: Ok(s),
+                        dv_departure_km_s: dep,
+                        dv_arrival_km_s: arr,
+                        dv_total_km_s: Some(dep.unwrap_or(0.0) + arr.unwrap_or(0.0))
+                            .filter(|_| dep.is_some() || arr.is_some()),
+                    }
+                })
+                .collect();
+            app.update(Event::Worker(WorkerMsg::LegMethod {
+                job: 0,
+                leg_id: slot.id,
+                revision: slot.revision,
+                result: LegResult {
+                    index: p.index,
+                    name: p.name.clone(),
+                    method: m,
+                    variants,
+                    links: j2lambert::scenario::tour::LegLinks {
+                        arrival_flyby: p.arrival_flyby.clone(),
+                        departs_by_flyby: p.departs_by_flyby,
+                        depart_tdb_s: p.depart_tdb_s,
+                        arrive_tdb_s: p.arrive_tdb_s,
+                        chosen: None,
+                    },
+                },
+            }));
+        }
+    }
+    app.notice = None;
+}
+
+/// The text of the left (0) or right (1) column of a two-column screen, its lines joined by
+/// spaces (so a wrapped sentence reads whole).
+fn column(text: &str, side: usize) -> String {
+    text.lines()
+        .filter_map(|l| l.split("││").nth(side))
+        .map(|c| c.trim_matches('│').trim())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The line of `text` that holds `needle`.
+fn line_with<'a>(text: &'a str, needle: &str) -> &'a str {
+    text.lines()
+        .find(|l| l.contains(needle))
+        .unwrap_or_else(|| panic!("no line with {needle:?}:\n{text}"))
+}
+
+#[test]
+fn flybys_before_solving_are_marked_in_legs_and_wait_in_results() {
+    let mut a = flyby_app();
+    a.set_focus(Pane::Results);
+    a.set_focus(Pane::Legs);
+    let text = screen(&mut a, 100, 30);
+    // The flyby column: legs 1 and 2 end with one, leg 3 does not.
+    assert!(line_with(&text, "│1  ").contains('⤳'), "{text}");
+    assert!(line_with(&text, "│2  ").contains('⤳'), "{text}");
+    assert!(!line_with(&text, "│3  ").contains('⤳'), "{text}");
+    assert!(
+        column(&text, 0).contains("⤳ ends with a flyby of Callisto: not worked out until fast"),
+        "{text}"
+    );
+    insta::assert_snapshot!("flyby_unsolved_100x30", text);
+}
+
+#[test]
+fn a_feasible_and_an_infeasible_flyby_in_legs_and_results() {
+    let mut a = flyby_app();
+    with_flyby_results(&mut a, 5.0, 60.0);
+    a.set_focus(Pane::Results);
+    a.set_focus(Pane::Legs);
+    a.leg_sel = 1;
+    let text = screen(&mut a, 100, 30);
+    // Legs: leg 1's flyby feasible, leg 2's not, leg 3 has none.
+    assert!(line_with(&text, "│1  ").contains("⤳✓"), "{text}");
+    assert!(line_with(&text, "│2  ").contains("⤳✗"), "{text}");
+    assert!(!line_with(&text, "│3  ").contains('⤳'), "{text}");
+    // Results of leg 2: the Callisto flyby it departs from and the Ganymede flyby it ends
+    // with, with the library's numbers (v∞ as set, turns, altitude, Δv).
+    let joined = column(&text, 1);
+    assert!(
+        joined.contains("flyby of Callisto at departure (fast) ✓ feasible"),
+        "{joined}"
+    );
+    assert!(
+        joined.contains("flyby of Ganymede at arrival (fast) ✗ INFEASIBLE"),
+        "{joined}"
+    );
+    assert!(
+        column(&text, 0).contains("⤳✗ ends with a flyby of Ganymede: INFEASIBLE (fast, Δv"),
+        "{text}"
+    );
+    assert!(joined.contains("v∞ in 5.0000 out 5.1000 km/s"), "{joined}");
+    assert!(joined.contains("turn 60.000° of max"), "{joined}");
+    assert!(
+        joined.contains("INFEASIBLE: the turn needs a periapsis below the minimum altitude"),
+        "{joined}"
+    );
+    // No burn of its own at either end.
+    assert!(
+        line_with(&text, "│fast yes ").contains("flyby   flyby"),
+        "{text}"
+    );
+    insta::assert_snapshot!("flyby_feasible_and_infeasible_100x30", text);
+
+    // The numbers are the library's: the tour of the same results.
+    let tour = j2lambert::tui::tour::TourView::of(&a);
+    let fast = tour.total(Method::Fast).unwrap();
+    assert_eq!(fast.flybys.len(), 2);
+    assert_eq!(fast.infeasible_flybys, 1);
+    let g = &fast.flybys[1].flyby;
+    assert!(!g.feasible && fast.flybys[0].flyby.feasible);
+    assert!(
+        joined.contains(&format!(
+            "turn 60.000° of max {:.3}° · periapsis alt {:.1} km · Δv {:.4} km/s",
+            g.turn_max_deg,
+            g.periapsis_altitude_km.unwrap(),
+            g.dv_km_s
+        )),
+        "{joined}"
+    );
+    // The tour's Δv term by term, as `run` writes it, and the flybys counted.
+    let terms = format!(
+        "tour fast: first departure 1.2500 + flybys {:.4} + stops 0.0000 + final arrival 2.5000 = {:.4} km/s",
+        fast.dv_flybys_km_s, fast.dv_total_km_s
+    );
+    assert!(joined.contains(&terms), "{terms}\n{joined}");
+    assert!(line_with(&text, "│fast   3/3").contains("2 1✗"), "{text}");
+}
+
+#[test]
+fn an_infeasible_flyby_is_red_in_colour_and_still_marked_without_colour() {
+    let mut a = flyby_app();
+    with_flyby_results(&mut a, 5.0, 60.0);
+    a.set_focus(Pane::Results);
+    a.set_focus(Pane::Legs);
+    a.leg_sel = 1;
+    let s = styled_rows(&a, 100, 30, 1..29);
+    // The INFEASIBLE mark's cells are red (bold); the feasible one's green.
+    let y = s
+        .lines()
+        .find(|l| l.contains("at arrival (fast) ✗ INFEASIBLE"))
+        .unwrap()
+        .split('|')
+        .next()
+        .unwrap()
+        .trim()
+        .to_string();
+    let runs: Vec<&str> = s
+        .lines()
+        .skip_while(|l| !l.starts_with(&format!("{y:>2}|")))
+        .skip(1)
+        .take_while(|l| l.starts_with("    "))
+        .collect();
+    assert!(
+        runs.iter().any(|r| r.contains("fg=LightRed +BOLD")),
+        "{y}: {runs:?}\n{s}"
+    );
+    insta::assert_snapshot!("style_flybys", s);
+
+    // NO_COLOR: no colour anywhere, and the words and marks say it all.
+    a.theme = Theme {
+        palette: Palette::Mono,
+    };
+    let mono = styled_rows(&a, 100, 30, 1..29);
+    assert!(!mono.contains("fg="), "{mono}");
+    let text = screen(&mut a, 100, 30);
+    assert!(line_with(&text, "│2  ").contains("⤳✗"), "{text}");
+    assert!(text.contains("✗ INFEASIBLE"), "{text}");
+    assert!(
+        column(&text, 0).contains("⤳✗ ends with a flyby of Ganymede: INFEASIBLE"),
+        "{text}"
+    );
+    assert!(text.contains("✓ feasible"), "{text}");
+    insta::assert_snapshot!("flyby_no_color_100x30", text);
+}
+
+#[test]
+fn flybys_at_80x24_fit_the_results_pane() {
+    let mut a = flyby_app();
+    with_flyby_results(&mut a, 5.0, 60.0);
+    a.leg_sel = 1;
+    a.set_focus(Pane::Results);
+    let text = screen(&mut a, 80, 24);
+    assert!(text.contains("✗ INFEASIBLE"), "{text}");
+    assert!(text.contains("tour fast: first departure"), "{text}");
+    insta::assert_snapshot!("flyby_results_80x24", text);
+}
+
+/// The real worker on the flyby tour: what the Results pane shows is what the library's
+/// `solve_tour` and `tour_total` give for the same scenario.
+#[test]
+fn solved_for_real_the_flybys_shown_are_the_librarys() {
+    use j2lambert::scenario::tour::{solve_tour, tour_total};
+    let mut a = flyby_app();
+    let term = drive(
+        &mut a,
+        vec![
+            ev(Event::char('R')),
+            Step::Wait,
+            ev(Event::char('j')),
+            ev(Event::char('3')),
+        ],
+    );
+    let text = buffer_text(term.backend().buffer());
+    let plan = a.scenario.plan().unwrap();
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let results = solve_tour(
+        &plan,
+        Some(&[Method::Fast]),
+        &library(),
+        &cancel,
+        &mut |_| {},
+    );
+    let total = tour_total(Method::Fast, &results);
+    assert_eq!(total.flybys.len(), 2, "{total:?}");
+    let joined = column(&text, 1);
+    for f in &total.flybys[..] {
+        let g = &f.flyby;
+        let numbers = format!(
+            "v∞ in {:.4} out {:.4} km/s · turn {:.3}° of max {:.3}°",
+            g.v_inf_in_km_s, g.v_inf_out_km_s, g.turn_required_deg, g.turn_max_deg
+        );
+        assert!(joined.contains(&numbers), "{numbers}\n{text}");
+        let mark = if g.feasible {
+            "✓ feasible"
+        } else {
+            "✗ INFEASIBLE"
+        };
+        assert!(
+            joined.contains(&format!("flyby of {} at ", g.moon)) && joined.contains(mark),
+            "{text}"
+        );
+    }
+    assert!(
+        joined.contains(&format!("flybys {:.4} + stops", total.dv_flybys_km_s)),
+        "{text}"
+    );
+}
+
+// ---- mouse -----------------------------------------------------------------------------
+
+/// The (column, row) of the first cell of `needle` on the screen.
+fn at(text: &str, needle: &str) -> (u16, u16) {
+    for (y, l) in text.lines().enumerate() {
+        if let Some(i) = l.find(needle) {
+            let x = Span::raw(&l[..i]).width();
+            return (x as u16, y as u16);
+        }
+    }
+    panic!("{needle:?} not on screen:\n{text}");
+}
+
+#[test]
+fn a_click_on_a_row_selects_it_and_a_click_on_a_pane_focuses_it() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Results);
+    let text = screen(&mut a, 100, 30);
+    // A click on leg 3's row: Legs gets the focus and leg 3 the selection.
+    let (x, y) = at(&text, "3  Io to Callisto");
+    a.update(Event::click(x + 4, y));
+    assert_eq!((a.focus, a.leg_sel), (Pane::Legs, 2));
+    // The row drawn highlighted is the one clicked.
+    let s = styled_rows(&a, 100, 30, y..y + 1);
+    assert!(s.contains("bg=Blue"), "{s}");
+    // A click on the Results pane's sn row focuses Results and selects sn.
+    let text = screen(&mut a, 100, 30);
+    let (x, y) = at(&text, "sn   ");
+    a.update(Event::click(x, y));
+    assert_eq!((a.focus, a.method_sel), (Pane::Results, 2));
+    // A click on the table's header, or on the detail lines, only focuses.
+    let text = screen(&mut a, 100, 30);
+    let (x, y) = at(&text, "#  leg");
+    a.update(Event::click(x, y));
+    assert_eq!((a.focus, a.leg_sel), (Pane::Legs, 2));
+    // A click on a header tab focuses its pane (the right column shows it).
+    let text = screen(&mut a, 100, 30);
+    let (x, y) = at(&text, "4 Plots");
+    a.update(Event::click(x + 1, y));
+    assert_eq!((a.focus, a.right_pane), (Pane::Plots, Pane::Plots));
+    // Nothing happens on the status line, or outside any pane.
+    screen(&mut a, 100, 30);
+    a.update(Event::click(5, 29));
+    assert_eq!((a.focus, a.leg_sel), (Pane::Plots, 2));
+    let after = screen(&mut a, 100, 30);
+    assert!(after.contains("4 Plots"));
+}
+
+#[test]
+fn the_wheel_moves_the_selection_of_the_pane_under_it() {
+    let mut a = solved_app();
+    a.set_focus(Pane::Results);
+    let text = screen(&mut a, 100, 30);
+    // Over Legs, while Results has the focus: the leg selection moves, the focus stays.
+    let (x, y) = at(&text, "1  Ganymede");
+    for _ in 0..2 {
+        a.update(Event::wheel(true, x, y));
+    }
+    assert_eq!((a.focus, a.leg_sel), (Pane::Results, 2));
+    a.update(Event::wheel(false, x, y + 10));
+    assert_eq!(a.leg_sel, 1);
+    // Over Results: the method row.
+    let (x, y) = at(&text, "fast ");
+    a.update(Event::wheel(true, x, y));
+    assert_eq!(a.method_sel, 1);
+    // At the ends it stops.
+    for _ in 0..10 {
+        a.update(Event::wheel(true, x, y));
+    }
+    assert_eq!(a.method_sel, Method::ALL.len() - 1);
+}
+
+#[test]
+fn a_click_hits_the_row_drawn_in_a_scrolled_list() {
+    let mut a = solved_app();
+    a.leg_sel = 3;
+    for _ in 0..16 {
+        a.update(Event::char('a'));
+    }
+    assert_eq!(a.legs.len(), 20);
+    let text = screen(&mut a, 80, 24);
+    let rows = a.hits.pane_at(2, 3).unwrap().rows.unwrap();
+    assert!(rows.offset > 0, "the list scrolled: {rows:?}\n{text}");
+    // The first row drawn is leg `offset + 1`; a click on it selects that leg.
+    let (x, y) = at(&text, &format!("│{}  ", rows.offset + 1));
+    assert_eq!(y, rows.area.y, "{text}");
+    a.update(Event::click(x + 4, y));
+    assert_eq!(a.leg_sel, rows.offset);
+    // The list does not jump: the row clicked stays under the pointer.
+    let after = screen(&mut a, 80, 24);
+    assert_eq!(
+        at(&after, &format!("│{}  ", rows.offset + 1)).1,
+        y,
+        "{after}"
+    );
+    // A click below the last row (on the detail lines) selects nothing.
+    a.update(Event::click(x + 4, rows.area.bottom()));
+    assert_eq!(a.leg_sel, rows.offset);
+    // The wheel moves one row at a time, scrolling the list.
+    a.update(Event::wheel(false, x, y));
+    assert_eq!(a.leg_sel, rows.offset - 1);
+    screen(&mut a, 80, 24);
+    let again = a.hits.pane_at(2, 3).unwrap().rows.unwrap();
+    assert_eq!(
+        again.offset,
+        rows.offset - 1,
+        "scrolled up with the selection"
+    );
+}
+
+#[test]
+fn with_a_popup_open_the_mouse_does_nothing_but_scroll_the_help() {
+    let mut a = solved_app();
+    let text = screen(&mut a, 100, 30);
+    let (x, y) = at(&text, "3  Io to Callisto");
+    a.update(Event::Opened(
+        "bad.toml".into(),
+        Err("bad.toml: line 1: expected a string".into()),
+    ));
+    screen(&mut a, 100, 30);
+    a.update(Event::click(x, y));
+    a.update(Event::wheel(true, x, y));
+    assert!(matches!(a.popup, Some(Popup::Error { .. })));
+    assert_eq!(a.leg_sel, 0);
+    a.update(key(KeyCode::Esc));
+    a.update(Event::char('?'));
+    screen(&mut a, 100, 30);
+    a.update(Event::wheel(true, x, y));
+    a.update(Event::wheel(true, x, y));
+    assert_eq!(a.help_scroll, 2);
+    a.update(Event::click(x, y));
+    assert!(matches!(a.popup, Some(Popup::Help)));
+    assert_eq!(a.leg_sel, 0);
+}
+
+#[test]
+fn the_run_loop_resolves_clicks_against_the_frame_it_drew() {
+    let mut a = solved_app();
+    // At 100x30 the Legs rows start on screen row 3 (header, border, table header).
+    let term = drive(
+        &mut a,
+        vec![ev(Event::click(3, 4)), ev(Event::click(60, 10))],
+    );
+    assert_eq!(a.leg_sel, 1);
+    assert_eq!(a.focus, Pane::Results);
+    let text = buffer_text(term.backend().buffer());
+    assert!(text.contains("Results Europa to Io"), "{text}");
 }

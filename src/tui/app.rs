@@ -1,8 +1,14 @@
-//! The app's state and its update function: every key, worker message and file result goes
+//! The app's state and its update function: every key, mouse event, worker message and file
+//! result goes
 //! through [`App::update`], which changes the state and returns the [`Effect`]s (start a job,
 //! cancel it, open or save a file, quit) for the run loop to carry out. No I/O happens here, so
 //! the whole app can be driven and inspected in tests. A key acts through the [`Action`] the
-//! key table ([`super::keys`]) binds it to in the screen, pane or popup it is pressed in.
+//! key table ([`super::keys`]) binds it to in the screen, pane or popup it is pressed in. A
+//! click or a wheel turn is resolved against [`App::hits`], where the last frame drew the
+//! panes and their rows: a click focuses the pane (or the header's tab) under it and selects
+//! the row clicked in a list; the wheel moves the selection of the pane under the pointer, as
+//! ↑↓ there would, without moving the focus. While a popup is open the mouse does nothing
+//! (the wheel scrolls the help).
 //!
 //! Results are kept per leg under a stable id, so they follow a leg that is moved; a leg's
 //! revision goes up with each edit, and results of an older revision stay on screen marked
@@ -12,6 +18,7 @@
 use super::event::Event;
 use super::form::EditForm;
 use super::history::History;
+use super::hit::HitMap;
 use super::input::TextInput;
 use super::keys::{self, Action, Context};
 pub use super::pane::{Pane, PlotKind};
@@ -25,7 +32,7 @@ use crate::scenario::{
     BodySpec, BranchChoice, Endpoint, LegResult, LegSpec, Loaded, PlannedLeg, Revs, Scenario,
 };
 use crate::solve::{Method, SolveOptions};
-use crossterm::event::KeyEvent;
+use crossterm::event::{KeyEvent, MouseButton, MouseEvent, MouseEventKind};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -285,6 +292,8 @@ pub struct App {
     pub ticks: u64,
     /// Terminal size (columns, rows) at the last draw.
     pub size: (u16, u16),
+    /// Where the last frame drew the tabs, panes and rows (set by whoever draws it).
+    pub hits: HitMap,
     /// An action asked for once that must be asked for again to act (quit with unsaved
     /// changes, delete a leg).
     armed: Option<Action>,
@@ -361,6 +370,7 @@ impl App {
             now: Duration::ZERO,
             ticks: 0,
             size: (80, 24),
+            hits: HitMap::default(),
             armed: None,
             next_job: 1,
             next_leg_id: 1,
@@ -499,6 +509,12 @@ impl App {
         Method::ALL
     }
 
+    /// The method of the Results table's selected row (whose tour the flyby marks show).
+    pub fn selected_method(&self) -> Method {
+        let methods = self.methods();
+        methods[self.method_sel.min(methods.len() - 1)]
+    }
+
     /// The spinner's current frame.
     pub fn spinner(&self) -> &'static str {
         const FRAMES: [&str; 10] = ["⠋", "⠙", "⠹", "⠸", "⠼", "⠴", "⠦", "⠧", "⠇", "⠏"];
@@ -613,6 +629,66 @@ impl App {
                 Vec::new()
             }
             Event::Key(key) => self.on_key(key),
+            Event::Mouse(m) => {
+                self.on_mouse(m);
+                Vec::new()
+            }
+        }
+    }
+
+    /// A click focuses the pane or tab under it and selects the row clicked; the wheel moves
+    /// the selection of the pane under the pointer. Both against the last frame's
+    /// [`App::hits`]; with a popup open only the help's wheel scrolls, nothing else happens.
+    fn on_mouse(&mut self, m: MouseEvent) {
+        let (x, y) = (m.column, m.row);
+        let down = match m.kind {
+            MouseEventKind::ScrollDown => Some(true),
+            MouseEventKind::ScrollUp => Some(false),
+            MouseEventKind::Down(MouseButton::Left) => None,
+            _ => return,
+        };
+        match (&self.popup, down) {
+            (Some(Popup::Help), Some(true)) => {
+                self.help_scroll = self.help_scroll.saturating_add(1);
+                return;
+            }
+            (Some(Popup::Help), Some(false)) => {
+                self.help_scroll = self.help_scroll.saturating_sub(1);
+                return;
+            }
+            (Some(_), _) => return,
+            (None, _) => {}
+        }
+        // Like a key, any click or turn disarms a pending second press.
+        self.armed = None;
+        if let Some(down) = down {
+            if let Some(hit) = self.hits.pane_at(x, y).copied() {
+                let action = if down { Action::Down } else { Action::Up };
+                self.on_pane_action(hit.pane, action, None);
+            }
+            return;
+        }
+        if let Some(pane) = self.hits.tab_at(x, y) {
+            self.set_focus(pane);
+            return;
+        }
+        let Some(hit) = self.hits.pane_at(x, y).copied() else {
+            return;
+        };
+        self.set_focus(hit.pane);
+        let Some(k) = hit.rows.and_then(|r| r.at(x, y)) else {
+            return;
+        };
+        match hit.pane {
+            Pane::Bodies => self.body_sel = k.min(self.bodies.len().saturating_sub(1)),
+            Pane::Legs if k < self.legs.len() => {
+                if k != self.leg_sel {
+                    self.leg_sel = k;
+                    self.variant_sel = 0;
+                }
+            }
+            Pane::Results => self.method_sel = k.min(self.methods().len() - 1),
+            Pane::Legs | Pane::Plots => {}
         }
     }
 
@@ -865,7 +941,7 @@ impl App {
                 Vec::new()
             }
             _ => {
-                self.on_pane_action(action, armed);
+                self.on_pane_action(self.focus, action, armed);
                 Vec::new()
             }
         }
@@ -1152,8 +1228,9 @@ impl App {
         }
     }
 
-    /// An action of the focused pane: the directions move what that pane selects.
-    fn on_pane_action(&mut self, action: Action, armed: Option<Action>) {
+    /// An action of `pane` (the focused one, or the one under the wheel): the directions move
+    /// what that pane selects.
+    fn on_pane_action(&mut self, pane: Pane, action: Action, armed: Option<Action>) {
         let step = |sel: usize, n: usize| -> usize {
             match action {
                 _ if n == 0 => 0,
@@ -1163,7 +1240,7 @@ impl App {
             }
         };
         let sideways = matches!(action, Action::Left | Action::Right);
-        match (self.focus, action) {
+        match (pane, action) {
             (Pane::Bodies, Action::PickBody) => self.pick_body(false),
             (Pane::Bodies, _) => self.body_sel = step(self.body_sel, self.bodies.len()),
             (Pane::Legs, Action::EditLeg) => self.open_form(),

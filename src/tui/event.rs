@@ -1,11 +1,14 @@
-//! Everything the app reacts to, on one channel: key presses and resizes from the input thread,
+//! Everything the app reacts to, on one channel: key presses, mouse clicks and wheel turns and
+//! resizes from the input thread,
 //! results from the worker, and ticks that animate the spinner; plus the results of file
 //! operations, which the run loop feeds back directly.
 
 use super::source::Source;
 use super::worker::WorkerMsg;
 use crate::scenario::Loaded;
-use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers};
+use crossterm::event::{
+    KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseButton, MouseEvent, MouseEventKind,
+};
 use std::path::PathBuf;
 use std::sync::mpsc::Sender;
 use std::time::Duration;
@@ -15,6 +18,8 @@ use std::time::Duration;
 pub enum Event {
     /// A key press.
     Key(KeyEvent),
+    /// A left click or a wheel turn (the input thread passes on no other mouse events).
+    Mouse(MouseEvent),
     /// Pasted text (bracketed paste), typed into the field being edited.
     Paste(String),
     /// The terminal's new size (columns, rows).
@@ -51,6 +56,41 @@ impl Event {
     pub fn ctrl(c: char) -> Event {
         Event::Key(KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL))
     }
+
+    /// A left click at (`column`, `row`), 0-based from the top left.
+    pub fn click(column: u16, row: u16) -> Event {
+        Event::mouse(MouseEventKind::Down(MouseButton::Left), column, row)
+    }
+
+    /// One notch of the wheel at (`column`, `row`), towards the user (`down`) or away.
+    pub fn wheel(down: bool, column: u16, row: u16) -> Event {
+        let kind = if down {
+            MouseEventKind::ScrollDown
+        } else {
+            MouseEventKind::ScrollUp
+        };
+        Event::mouse(kind, column, row)
+    }
+
+    fn mouse(kind: MouseEventKind, column: u16, row: u16) -> Event {
+        Event::Mouse(MouseEvent {
+            kind,
+            column,
+            row,
+            modifiers: KeyModifiers::NONE,
+        })
+    }
+}
+
+/// Whether the app acts on this mouse event: a left press or a vertical wheel turn (moves,
+/// drags, releases and other buttons would only flood the channel).
+pub fn wanted(m: &MouseEvent) -> bool {
+    matches!(
+        m.kind,
+        MouseEventKind::Down(MouseButton::Left)
+            | MouseEventKind::ScrollUp
+            | MouseEventKind::ScrollDown
+    )
 }
 
 /// How often ticks come.
@@ -68,6 +108,7 @@ pub fn spawn_input_and_ticks(tx: Sender<Event>) {
                     Ok(crossterm::event::Event::Key(k)) if k.kind != KeyEventKind::Release => {
                         Event::Key(k)
                     }
+                    Ok(crossterm::event::Event::Mouse(m)) if wanted(&m) => Event::Mouse(m),
                     Ok(crossterm::event::Event::Resize(w, h)) => Event::Resize(w, h),
                     Ok(crossterm::event::Event::Paste(s)) => Event::Paste(s),
                     Ok(_) => continue,

@@ -6,10 +6,13 @@
 //!   panes and plots, cycled in order;
 //! - [`keys`]: the key table, which every key handler, the help, the hints and the README's
 //!   key table are read from;
-//! - [`event`]: keys, resizes, ticks and worker messages on one channel;
+//! - [`event`]: keys, mouse clicks and wheel, resizes, ticks and worker messages on one
+//!   channel; [`hit`]: where the last frame drew the tabs, panes and rows, for the mouse;
 //! - [`worker`]: the solver thread, with a cancel flag; it knows nothing of [`event`], the run
 //!   loop wraps its messages ([`spawn_worker`]);
-//! - [`ui`]: rendering, one file per pane or popup; [`theme`]: every style;
+//! - [`ui`]: rendering, one file per pane or popup; [`theme`]: every style; [`tour`]: the
+//!   whole tour (Δv terms, flybys, the variants it takes) as the library works it out from the
+//!   results the app has;
 //! - [`terminal`]: raw mode and the alternate screen, restored on exit, error and panic;
 //! - this file: the run loop, generic over the backend and the event source so tests drive
 //!   it headless, and [`capture`] for a text screenshot.
@@ -30,12 +33,14 @@ pub mod fig3_run;
 pub mod fig3_view;
 pub mod form;
 pub mod history;
+pub mod hit;
 pub mod input;
 pub mod keys;
 pub mod pane;
 pub mod source;
 pub mod terminal;
 pub mod theme;
+pub mod tour;
 pub mod ui;
 pub mod worker;
 
@@ -192,18 +197,23 @@ where
     if std::mem::take(&mut app.redraw_all) {
         terminal.clear()?;
     }
-    let frame = terminal.draw(|f| ui::draw(f, app))?;
+    let mut hits = hit::HitMap::default();
+    let frame = terminal.draw(|f| hits = ui::draw(f, app))?;
     app.size = (frame.area.width, frame.area.height);
+    app.hits = hits;
     Ok(())
 }
 
 /// The text of one frame of `app` at `width` x `height` (trailing spaces trimmed), as
-/// `j2lambert tui --capture` prints it.
+/// `j2lambert tui --capture` prints it; the app keeps where the frame drew things, as after a
+/// frame of the run loop (so a test's mouse events hit what it captured).
 pub fn capture(app: &mut App, width: u16, height: u16) -> String {
     let mut terminal = Terminal::new(TestBackend::new(width, height)).expect("test backend");
+    let mut hits = hit::HitMap::default();
     terminal
-        .draw(|f| ui::draw(f, app))
+        .draw(|f| hits = ui::draw(f, app))
         .expect("draw to a test backend");
+    app.hits = hits;
     buffer_text(terminal.backend().buffer())
 }
 

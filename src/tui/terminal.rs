@@ -1,4 +1,5 @@
-//! Terminal setup and teardown: raw mode and the alternate screen on the way in, both undone on
+//! Terminal setup and teardown: raw mode, the alternate screen, bracketed paste and mouse
+//! capture on the way in, all undone on
 //! the way out, on an error (the [`TerminalGuard`]'s drop), on a panic (the hook installed by
 //! [`install_panic_hook`]) and on SIGTERM, SIGHUP, SIGINT or SIGQUIT (the thread started by
 //! [`install_signal_handlers`]), so neither a crash nor a `kill` leaves the user's shell in raw
@@ -6,7 +7,7 @@
 
 use crossterm::{
     cursor,
-    event::{DisableBracketedPaste, EnableBracketedPaste},
+    event::{DisableBracketedPaste, DisableMouseCapture, EnableBracketedPaste, EnableMouseCapture},
     execute,
     terminal::{EnterAlternateScreen, LeaveAlternateScreen, disable_raw_mode, enable_raw_mode},
 };
@@ -30,8 +31,8 @@ impl Drop for TerminalGuard {
     }
 }
 
-/// Raw mode, the alternate screen, bracketed paste; the panic hook and the signal handlers
-/// first.
+/// Raw mode, the alternate screen, bracketed paste, mouse capture; the panic hook and the
+/// signal handlers first.
 pub fn setup() -> io::Result<TerminalGuard> {
     install_panic_hook();
     install_signal_handlers()?;
@@ -41,6 +42,7 @@ pub fn setup() -> io::Result<TerminalGuard> {
         stdout,
         EnterAlternateScreen,
         EnableBracketedPaste,
+        EnableMouseCapture,
         cursor::Hide
     ) {
         restore();
@@ -62,11 +64,12 @@ pub fn restore() {
     let _ = restore_screen(&mut io::stdout());
 }
 
-/// Writes what undoes [`setup`]'s screen changes: bracketed paste off, the normal screen back,
-/// the cursor shown.
+/// Writes what undoes [`setup`]'s screen changes: mouse capture and bracketed paste off, the
+/// normal screen back, the cursor shown.
 pub fn restore_screen(out: &mut impl Write) -> io::Result<()> {
     execute!(
         out,
+        DisableMouseCapture,
         DisableBracketedPaste,
         LeaveAlternateScreen,
         cursor::Show
@@ -167,7 +170,8 @@ mod tests {
     use super::*;
 
     /// What the signal thread, the guard and the panic hook write: the escape sequences that
-    /// leave the alternate screen, show the cursor and end bracketed paste.
+    /// leave the alternate screen, show the cursor, end bracketed paste and give the mouse back
+    /// to the terminal (clicks and the wheel select and scroll in the shell again).
     #[test]
     fn restoring_leaves_the_alternate_screen_and_shows_the_cursor() {
         let mut out = Vec::new();
@@ -177,6 +181,10 @@ mod tests {
             ("leave the alternate screen", "\x1b[?1049l"),
             ("show the cursor", "\x1b[?25h"),
             ("end bracketed paste", "\x1b[?2004l"),
+            ("stop reporting clicks", "\x1b[?1000l"),
+            ("stop reporting drags", "\x1b[?1002l"),
+            ("stop reporting motion", "\x1b[?1003l"),
+            ("stop SGR mouse coordinates", "\x1b[?1006l"),
         ] {
             assert!(text.contains(seq), "{what}: {text:?}");
         }

@@ -1,14 +1,16 @@
 //! The Bodies pane: every body with its constants and its guess model (form, network,
 //! training set, validation error, where it was loaded from), the scenario's body marked.
 
-use super::{pane_block, sig, truncate};
+use super::{pane_block, rows_below_header, sig, truncate};
 use crate::tui::app::{App, Pane};
+use crate::tui::hit::Rows;
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Cell, Paragraph, Row, Table, TableState, Wrap};
 
-pub fn draw(f: &mut Frame, app: &App, area: Rect) {
+/// Draws the pane; returns where its table's rows went.
+pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rows> {
     let t = &app.theme;
     let title = Line::from(vec![
         Span::styled(" Bodies ", t.title()),
@@ -102,13 +104,17 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     let table = Table::new(rows, widths)
         .header(header)
         .row_highlight_style(super::selection_style(t, focused));
-    let mut state = TableState::default().with_selected(Some(app.body_sel));
+    // Scrolled from where the last frame left it, so the list does not jump.
+    let mut state = TableState::default()
+        .with_offset(app.hits.offset(Pane::Bodies))
+        .with_selected(Some(app.body_sel));
     f.render_stateful_widget(table, table_a, &mut state);
 
     f.render_widget(
         Paragraph::new(detail(app)).wrap(Wrap { trim: true }),
         detail_a,
     );
+    Some(rows_below_header(table_a, state.offset(), app.bodies.len()))
 }
 
 fn detail(app: &App) -> Vec<Line<'static>> {

@@ -55,6 +55,26 @@ pub const GLOSSARY: &[(&str, &str)] = &[
         "stale",
         "the leg was edited after it was solved: r solves it again",
     ),
+    (
+        "fb ⤳ ⤳✓ ⤳✗",
+        "Legs: the leg ends with a flyby; ✓ feasible, ✗ INFEASIBLE in the tour of the method selected in Results (⤳ alone: not worked out yet)",
+    ),
+    (
+        "flyby (Δv cell)",
+        "a flyby end has no burn of its own: the flyby's Δv belongs to the pair of legs",
+    ),
+    (
+        "v∞, turn, alt",
+        "a flyby's v-infinity in / out relative to the moon (km/s), the turn it needs and the largest at the minimum altitude (deg), the periapsis altitude that gives the turn (km)",
+    ),
+    (
+        "tour m: first departure + flybys + stops + final arrival",
+        "the tour's Δv term by term (stops: burns where legs meet at a moon without a flyby), as `j2lambert run` prints it",
+    ),
+    (
+        "mouse",
+        "a click focuses a pane (or a header tab) and selects the row clicked; the wheel moves the selection of the pane under it; a popup ignores the mouse (the help scrolls)",
+    ),
 ];
 
 /// The help's lines.

@@ -1,11 +1,14 @@
 //! The Legs pane: the scenario's legs with their endpoints, time of flight, revolutions,
-//! branch and solve status; below, the selected leg's plan or the reason it cannot be solved,
-//! and the problems found when the file was loaded.
+//! branch, the flyby a leg ends with (when the scenario has one) and solve status; below, the
+//! selected leg's plan or the reason it cannot be solved, its flyby in the selected method's
+//! tour, and the problems found when the file was loaded.
 
-use super::{hints, pane_block, truncate};
+use super::{hints, pane_block, rows_below_header, truncate};
 use crate::solve::{Solution, Status};
 use crate::tui::app::{App, LegResults, LegSlot, Pane};
+use crate::tui::hit::Rows;
 use crate::tui::keys::Context;
+use crate::tui::tour::{FlybyState, TourView};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::Style;
@@ -95,8 +98,28 @@ pub fn status(app: &App, slot: &LegSlot) -> (String, Style) {
     (c.text(), style)
 }
 
-pub fn draw(f: &mut Frame, app: &App, area: Rect) {
+/// The moon of the flyby leg `k` ends with, as planned.
+pub fn planned_flyby(app: &App, k: usize) -> Option<&str> {
+    let p = app.legs.get(k)?.planned.as_ref().ok()?;
+    p.arrival_flyby.as_ref().map(|f| f.moon.name.as_str())
+}
+
+/// The flyby column of leg `k`: `⤳` a flyby not worked out yet, `⤳✓` feasible, `⤳✗`
+/// infeasible in the tour of the Results table's selected method; None without a flyby.
+pub fn flyby_mark(app: &App, tour: &TourView, k: usize) -> Option<(&'static str, Style)> {
+    planned_flyby(app, k)?;
     let t = &app.theme;
+    Some(match tour.flyby_after(app.selected_method(), k) {
+        FlybyState::Evaluated(f) if f.flyby.feasible => ("⤳✓", t.ok()),
+        FlybyState::Evaluated(_) => ("⤳✗", t.bad()),
+        FlybyState::Unsolved | FlybyState::NoVariant => ("⤳", t.dim()),
+    })
+}
+
+/// Draws the pane; returns where its table's rows went.
+pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rows> {
+    let t = &app.theme;
+    let tour = TourView::of(app);
     let bad = app.legs.iter().filter(|l| l.planned.is_err()).count();
     let mut title = vec![
         Span::styled(" Legs ", t.title()),
@@ -123,6 +146,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     ])
     .areas(inner);
 
+    let mut rows_hit = None;
     if app.legs.is_empty() {
         f.render_widget(
             Paragraph::new(Line::styled(
@@ -135,9 +159,11 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         // A narrow pane leaves the endpoints and then the tof to the detail lines.
         let route = table_a.width >= 60;
         let tof = table_a.width >= 50;
-        let keep = |k: usize| (route || k != 2) && (tof || k != 3);
+        // The flyby column only in a scenario with flybys.
+        let flybys = (0..app.legs.len()).any(|k| planned_flyby(app, k).is_some());
+        let keep = |k: usize| (route || k != 2) && (tof || k != 3) && (flybys || k != 5);
         let header = Row::new(super::kept(
-            ["#", "leg", "from → to", "tof", "revs", "status"].map(Cell::from),
+            ["#", "leg", "from → to", "tof", "revs", "fb", "status"].map(Cell::from),
             keep,
         ))
         .style(t.header());
@@ -153,12 +179,15 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                 } else {
                     t.text()
                 };
+                let fb = flyby_mark(app, &tour, k)
+                    .map_or_else(|| Cell::from(""), |(m, st)| Cell::from(Span::styled(m, st)));
                 let cells = vec![
                     Cell::from(format!("{}", k + 1)),
                     Cell::from(Span::styled(slot.name.clone(), name_style)),
                     Cell::from(format!("{} → {}", s.departure, s.arrival)),
                     Cell::from(s.tof.clone()),
                     Cell::from(s.revs.clone()),
+                    fb,
                     Cell::from(Span::styled(st, style)),
                 ];
                 Row::new(super::kept(cells, keep))
@@ -186,8 +215,8 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             .map(|l| width_of(&format!("{} → {}", l.summary.departure, l.summary.arrival)))
             .max()
             .unwrap_or(9);
-        let fixed: u16 = 2 + if tof { 8 } else { 0 } + 7 + status_w;
-        let columns = if route { 6 } else { 5 } - u16::from(!tof);
+        let fixed: u16 = 2 + if tof { 8 } else { 0 } + 7 + if flybys { 3 } else { 0 } + status_w;
+        let columns = if route { 6 } else { 5 } - u16::from(!tof) + u16::from(flybys);
         let room = table_a.width.saturating_sub(fixed + columns - 1);
         let (name_w, route_w) = if route {
             let route_min = route_need.min(room * 2 / 5).max(9);
@@ -203,6 +232,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                 Constraint::Length(route_w),
                 Constraint::Length(8),
                 Constraint::Length(7),
+                Constraint::Length(3),
                 Constraint::Length(status_w),
             ],
             keep,
@@ -211,21 +241,69 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         let table = Table::new(rows, widths)
             .header(header)
             .row_highlight_style(super::selection_style(t, focused));
-        let mut state = TableState::default().with_selected(Some(app.leg_sel));
+        // Scrolled from where the last frame left it, so the list does not jump.
+        let mut state = TableState::default()
+            .with_offset(app.hits.offset(Pane::Legs))
+            .with_selected(Some(app.leg_sel));
         f.render_stateful_widget(table, table_a, &mut state);
+        rows_hit = Some(rows_below_header(table_a, state.offset(), app.legs.len()));
     }
 
     f.render_widget(
-        Paragraph::new(detail(app)).wrap(Wrap { trim: true }),
+        Paragraph::new(detail(app, &tour)).wrap(Wrap { trim: true }),
         detail_a,
     );
     f.render_widget(
         Paragraph::new(hints(app, Context::Pane(Pane::Legs))),
         hint_a,
     );
+    rows_hit
 }
 
-fn detail(app: &App) -> Vec<Line<'static>> {
+/// The line of the flyby that ends leg `k`, in the selected method's tour: feasible or
+/// INFEASIBLE (the text says so without colour), and its Δv; the numbers are in Results.
+fn flyby_line(app: &App, tour: &TourView, k: usize) -> Option<Line<'static>> {
+    let moon = planned_flyby(app, k)?.to_string();
+    let t = &app.theme;
+    let m = app.selected_method();
+    let head = format!("ends with a flyby of {moon}: ");
+    let dv = |f: &crate::scenario::tour::TourFlyby| {
+        format!(" ({m}, Δv {} km/s)", super::fixed(f.flyby.dv_km_s, 4))
+    };
+    let spans = match tour.flyby_after(m, k) {
+        FlybyState::Evaluated(f) if f.flyby.feasible => vec![
+            Span::styled("⤳✓ ", t.ok()),
+            Span::raw(head),
+            Span::styled("feasible", t.ok()),
+            Span::raw(dv(f)),
+        ],
+        FlybyState::Evaluated(f) => vec![
+            Span::styled("⤳✗ ", t.bad()),
+            Span::raw(head),
+            Span::styled("INFEASIBLE", t.bad()),
+            Span::raw(dv(f)),
+        ],
+        FlybyState::Unsolved => vec![
+            Span::styled("⤳ ", t.dim()),
+            Span::raw(head),
+            Span::styled(
+                format!("not worked out until {m} solves both legs"),
+                t.dim(),
+            ),
+        ],
+        FlybyState::NoVariant => vec![
+            Span::styled("⤳ ", t.warn()),
+            Span::raw(head),
+            Span::styled(
+                format!("not worked out: a leg beside it has no converged {m} variant"),
+                t.warn(),
+            ),
+        ],
+    };
+    Some(Line::from(spans))
+}
+
+fn detail(app: &App, tour: &TourView) -> Vec<Line<'static>> {
     let t = &app.theme;
     let mut lines = Vec::new();
     if let Some(issue) = &app.scenario_issue {
@@ -234,6 +312,8 @@ fn detail(app: &App) -> Vec<Line<'static>> {
     if let Some(slot) = app.selected_leg() {
         match &slot.planned {
             Ok(p) => {
+                // The flyby first: the plan's line is long.
+                lines.extend(flyby_line(app, tour, app.leg_sel));
                 let n = p.variants.len();
                 let s = &slot.summary;
                 lines.push(Line::from(vec![

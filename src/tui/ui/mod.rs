@@ -19,6 +19,7 @@ pub mod prompt;
 pub mod results;
 
 use super::app::{App, Level, MIN_HEIGHT, MIN_WIDTH, Pane, Popup};
+use super::hit::{HitMap, PaneHit, Rows};
 use super::keys::{self, Action, Context};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -45,12 +46,26 @@ pub(crate) fn selection_style(t: &super::theme::Theme, focused: bool) -> Style {
     }
 }
 
-/// Draws the whole screen.
-pub fn draw(f: &mut Frame, app: &App) {
+/// The area below a table's one-line header, where its rows are drawn.
+pub(crate) fn rows_below_header(table: Rect, offset: usize, len: usize) -> Rows {
+    Rows {
+        area: Rect {
+            y: table.y.saturating_add(1).min(table.bottom()),
+            height: table.height.saturating_sub(1),
+            ..table
+        },
+        offset,
+        len,
+    }
+}
+
+/// Draws the whole screen; returns where the tabs, panes and table rows went (for the mouse).
+pub fn draw(f: &mut Frame, app: &App) -> HitMap {
+    let mut hits = HitMap::default();
     let area = f.area();
     if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
         draw_too_small(f, app, area);
-        return;
+        return hits;
     }
     let [header, main, status] = Layout::vertical([
         Constraint::Length(1),
@@ -58,7 +73,7 @@ pub fn draw(f: &mut Frame, app: &App) {
         Constraint::Length(1),
     ])
     .areas(area);
-    draw_header(f, app, header);
+    hits.tabs = draw_header(f, app, header);
     draw_status(f, app, status);
     if is_wide(area) {
         let [left, right] =
@@ -68,18 +83,22 @@ pub fn draw(f: &mut Frame, app: &App) {
             Layout::vertical([Constraint::Percentage(55), Constraint::Percentage(45)]).areas(left);
         let [results_a, plots_a] =
             Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(right);
-        legs::draw(f, app, legs_a);
-        bodies::draw(f, app, bodies_a);
-        results::draw(f, app, results_a);
-        plots::draw(f, app, plots_a);
+        for (pane, a) in [
+            (Pane::Legs, legs_a),
+            (Pane::Bodies, bodies_a),
+            (Pane::Results, results_a),
+            (Pane::Plots, plots_a),
+        ] {
+            hits.panes.push(draw_pane(f, app, pane, a));
+        }
     } else if main.width >= 100 {
         let [left, right] =
             Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(58)])
                 .areas(main);
-        draw_pane(f, app, app.left_pane, left);
-        draw_pane(f, app, app.right_pane, right);
+        hits.panes.push(draw_pane(f, app, app.left_pane, left));
+        hits.panes.push(draw_pane(f, app, app.right_pane, right));
     } else {
-        draw_pane(f, app, app.focus, main);
+        hits.panes.push(draw_pane(f, app, app.focus, main));
     }
     match &app.popup {
         Some(Popup::Help) => help::draw(f, app, area),
@@ -89,15 +108,20 @@ pub fn draw(f: &mut Frame, app: &App) {
         Some(Popup::Confirm { title, text, .. }) => draw_confirm(f, app, title, text, area),
         None => {}
     }
+    hits
 }
 
-fn draw_pane(f: &mut Frame, app: &App, pane: Pane, area: Rect) {
-    match pane {
+fn draw_pane(f: &mut Frame, app: &App, pane: Pane, area: Rect) -> PaneHit {
+    let rows = match pane {
         Pane::Bodies => bodies::draw(f, app, area),
         Pane::Legs => legs::draw(f, app, area),
         Pane::Results => results::draw(f, app, area),
-        Pane::Plots => plots::draw(f, app, area),
-    }
+        Pane::Plots => {
+            plots::draw(f, app, area);
+            None
+        }
+    };
+    PaneHit { pane, area, rows }
 }
 
 /// Whether all panes fit at once.
@@ -125,7 +149,8 @@ fn draw_too_small(f: &mut Frame, app: &App, area: Rect) {
     );
 }
 
-fn draw_header(f: &mut Frame, app: &App, area: Rect) {
+/// The header; returns where each pane's tab went.
+fn draw_header(f: &mut Frame, app: &App, area: Rect) -> Vec<(Pane, Rect)> {
     let t = &app.theme;
     let mut tabs = Vec::new();
     for (k, p) in Pane::ALL.iter().enumerate() {
@@ -161,8 +186,16 @@ fn draw_header(f: &mut Frame, app: &App, area: Rect) {
             t.dim(),
         ));
     }
+    let mut places = Vec::new();
+    let mut x = r.x;
+    for (p, span) in Pane::ALL.iter().zip(&tabs) {
+        let w = (span.width() as u16).min(r.right().saturating_sub(x));
+        places.push((*p, Rect::new(x, r.y, w, 1)));
+        x += w;
+    }
     f.render_widget(Paragraph::new(Line::from(left)), l);
     f.render_widget(Paragraph::new(Line::from(tabs)), r);
+    places
 }
 
 /// `s` cut to its last `n` characters with a leading ellipsis (for paths).

@@ -5,12 +5,19 @@
 //! Speed-up `×sn` is sn's time over the method's (above 1: faster than sn); a method that did
 //! not converge still shows the residual it stopped at, marked as such. Narrow panes drop the
 //! departure and arrival Δv columns (the detail lines give them).
+//!
+//! A leg that starts or ends with a flyby has no burn of its own there (its Δv cell says
+//! `flyby`); the detail lines give each flyby at its ends as the selected method's tour takes
+//! it (v∞ in and out, turn required and largest, periapsis altitude, Δv; an infeasible one
+//! marked `INFEASIBLE`), and the tour below gives its Δv term by term, as `j2lambert run`.
 
-use super::{kms, pane_block, sci, sig};
-use crate::scenario::tour::{TourTotal, tour_total};
-use crate::scenario::{LegResult, VariantResult};
+use super::{kms, pane_block, rows_below_header, sci, sig};
+use crate::scenario::VariantResult;
+use crate::scenario::tour::TourTotal;
 use crate::solve::{Leg, Method, Outcome, Solution, Stage, StageRun, StartPoint, Status};
 use crate::tui::app::{App, Pane};
+use crate::tui::hit::Rows;
+use crate::tui::tour::{FlybyState, TourView};
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
@@ -46,7 +53,8 @@ enum Tier {
     Narrow,
 }
 
-pub fn draw(f: &mut Frame, app: &App, area: Rect) {
+/// Draws the pane; returns where the method rows went (None before the leg has results).
+pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rows> {
     let t = &app.theme;
     let slot = app.selected_leg();
     let res = app.selected_results();
@@ -78,8 +86,13 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
 
     let methods = app.methods();
     let table_h = methods.len() as u16 + 1;
-    let tour_h = if inner.height >= table_h + 3 + methods.len() as u16 + 2 {
-        methods.len() as u16 + 2
+    // The tour: a title, a header and a row per method, then the selected method's Δv terms
+    // (two lines) where there is room.
+    let tour_rows = methods.len() as u16 + 2;
+    let tour_h = if inner.height >= table_h + 4 + tour_rows + 2 {
+        tour_rows + 2
+    } else if inner.height >= table_h + 3 + tour_rows {
+        tour_rows
     } else {
         0
     };
@@ -95,7 +108,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             Paragraph::new(Line::styled("no leg selected", t.dim())),
             inner,
         );
-        return;
+        return None;
     };
     let Some(res) = res else {
         let msg = match &slot.planned {
@@ -106,7 +119,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             Paragraph::new(Line::styled(msg, t.dim())).wrap(Wrap { trim: true }),
             inner,
         );
-        return;
+        return None;
     };
 
     let sol_of =
@@ -119,6 +132,15 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
             .map(|s| s.seconds)
     };
     let (t_sn, t_hl) = (secs(Method::Sn), secs(Method::Hl));
+    let tour = TourView::of(app);
+    // A flyby end has no burn of its own: the flyby's Δv is the pair's.
+    let dv_cell = |at_flyby: bool, x: Option<f64>| {
+        if at_flyby && x.is_none() {
+            Cell::from(Span::styled("flyby", t.dim()))
+        } else {
+            Cell::from(kms(x))
+        }
+    };
     // Three widths: every column; from 56 cells (the right column of a 100-column terminal)
     // every Δv but without iterations and propagations (the detail line gives them), with
     // shorter headers; below, the total Δv only (the detail line gives departure and arrival).
@@ -166,11 +188,15 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
                         };
                         let conv = s.status_word();
                         let miss_style = if s.converged { t.text() } else { t.bad() };
+                        let links = res.get(m).map(|r| &r.links);
+                        let (dep_fb, arr_fb) = links.map_or((false, false), |l| {
+                            (l.departs_by_flyby, l.arrival_flyby.is_some())
+                        });
                         Row::new(pick(vec![
                             name,
                             Cell::from(Span::styled(conv, style)),
-                            Cell::from(kms(v.dv_departure_km_s)),
-                            Cell::from(kms(v.dv_arrival_km_s)),
+                            dv_cell(dep_fb && s.converged, v.dv_departure_km_s),
+                            dv_cell(arr_fb && s.converged, v.dv_arrival_km_s),
                             Cell::from(kms(v.dv_total_km_s)),
                             Cell::from(Span::styled(sci(s.miss_km), miss_style)),
                             Cell::from(s.iterations.to_string()),
@@ -197,8 +223,12 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         .header(header)
         .column_spacing(1)
         .row_highlight_style(super::selection_style(t, focused));
-    let mut state = TableState::default().with_selected(Some(app.method_sel));
+    // Scrolled from where the last frame left it, so the list does not jump.
+    let mut state = TableState::default()
+        .with_offset(app.hits.offset(Pane::Results))
+        .with_selected(Some(app.method_sel));
     f.render_stateful_widget(table, table_a, &mut state);
+    let rows_hit = rows_below_header(table_a, state.offset(), methods.len());
 
     let mut lines: Vec<Line> = Vec::new();
     if app.is_stale(slot) {
@@ -235,6 +265,7 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
         },
         None => lines.push(Line::styled(format!("{m}: not solved"), t.dim())),
     }
+    lines.extend(flyby_lines(app, &tour, app.leg_sel, m));
     lines.push(Line::styled(
         "units: Δv km/s, miss km, time ms; ? explains ×sn ×hl",
         t.dim(),
@@ -242,8 +273,105 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) {
     f.render_widget(Paragraph::new(lines).wrap(Wrap { trim: true }), detail_a);
 
     if tour_h > 0 {
-        draw_tour(f, app, tour_a);
+        draw_tour(f, app, &tour, tour_a);
     }
+    Some(rows_hit)
+}
+
+/// The flybys at the ends of leg `k` as `m`'s tour takes them: the one it departs from, the
+/// one it ends with. An infeasible one is marked `INFEASIBLE` in words and in colour.
+pub fn flyby_lines(app: &App, tour: &TourView, k: usize, m: Method) -> Vec<Line<'static>> {
+    let t = &app.theme;
+    let departs = app
+        .legs
+        .get(k)
+        .and_then(|s| s.planned.as_ref().ok())
+        .is_some_and(|p| p.departs_by_flyby);
+    let mut sites = Vec::new();
+    if departs && k > 0 {
+        sites.push(("departure", k - 1));
+    }
+    sites.push(("arrival", k));
+    let mut lines = Vec::new();
+    for (end, after) in sites {
+        let Some(moon) = super::legs::planned_flyby(app, after) else {
+            continue;
+        };
+        let head = format!("flyby of {moon} at {end} ({m})");
+        match tour.flyby_after(m, after) {
+            FlybyState::Evaluated(f) => {
+                let g = &f.flyby;
+                let (mark, style) = if g.feasible {
+                    ("✓ feasible", t.ok())
+                } else {
+                    ("✗ INFEASIBLE", t.bad())
+                };
+                lines.push(Line::from(vec![
+                    Span::styled(format!("{head} "), t.title()),
+                    Span::styled(mark, style),
+                ]));
+                let alt = g
+                    .periapsis_altitude_km
+                    .map_or_else(|| "∞".to_string(), |a| super::fixed(a, 1));
+                lines.push(Line::raw(format!(
+                    "v∞ in {} out {} km/s · turn {}° of max {}° · periapsis alt {alt} km · \
+                     Δv {} km/s",
+                    super::fixed(g.v_inf_in_km_s, 4),
+                    super::fixed(g.v_inf_out_km_s, 4),
+                    super::fixed(g.turn_required_deg, 3),
+                    super::fixed(g.turn_max_deg, 3),
+                    super::fixed(g.dv_km_s, 4),
+                )));
+                if !g.feasible {
+                    lines.push(Line::styled(
+                        format!(
+                            "INFEASIBLE: the turn needs a periapsis below the minimum altitude; \
+                             Δv includes {} km/s to turn v∞",
+                            super::fixed(g.dv_extra_turn_km_s, 4)
+                        ),
+                        t.bad(),
+                    ));
+                }
+            }
+            FlybyState::Unsolved => lines.push(Line::styled(
+                format!(
+                    "{head}: not worked out until {m} has solved both legs (R solves the tour)"
+                ),
+                t.dim(),
+            )),
+            FlybyState::NoVariant => lines.push(Line::styled(
+                format!("{head}: not worked out: a leg beside it has no converged {m} variant"),
+                t.warn(),
+            )),
+        }
+    }
+    // Which variant the flybys are with, when the leg has several.
+    if !lines.is_empty()
+        && app.variant_count() > 1
+        && let Some(v) = tour.chosen(m, k)
+    {
+        lines.insert(
+            0,
+            Line::styled(
+                format!("{m}'s tour takes {} of this leg", variant_label(v)),
+                t.dim(),
+            ),
+        );
+    }
+    lines
+}
+
+/// The tour's Δv term by term, as `j2lambert run` writes it.
+pub fn terms_text(x: &TourTotal) -> String {
+    format!(
+        "tour {}: first departure {} + flybys {} + stops {} + final arrival {} = {} km/s",
+        x.method,
+        kms(x.dv_first_departure_km_s),
+        super::fixed(x.dv_flybys_km_s, 4),
+        super::fixed(x.dv_stops_km_s, 4),
+        kms(x.dv_final_arrival_km_s),
+        super::fixed(x.dv_total_km_s, 4)
+    )
 }
 
 /// The cause of an arc through the body, first and in body radii: "the arc falls into
@@ -347,19 +475,14 @@ fn start_label(p: StartPoint) -> &'static str {
     }
 }
 
-/// Per method over the whole tour, by the library's [`tour_total`] (as `j2lambert run`
-/// reports it): legs with a converged variant, the sum of each leg's best total Δv, and the
-/// solver time of every variant.
-fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
+/// Per method over the whole tour, by the library's `tour_total` (as `j2lambert run`
+/// reports it): legs with a converged variant, the tour's Δv (first departure + flybys + stops
+/// + final arrival, the selected method's terms on the line below), its flybys (infeasible
+/// ones counted `✗`) in a scenario with flybys, and the solver time of every variant.
+fn draw_tour(f: &mut Frame, app: &App, tour: &TourView, area: Rect) {
     let t = &app.theme;
-    let methods = app.methods();
-    let all: Vec<LegResult> = app
-        .legs
-        .iter()
-        .filter_map(|s| app.results.get(&s.id))
-        .flat_map(|r| r.by_method.iter().cloned())
-        .collect();
-    let totals: Vec<TourTotal> = methods.iter().map(|&m| tour_total(m, &all)).collect();
+    let totals = &tour.totals;
+    let flybys = (0..app.legs.len()).any(|k| super::legs::planned_flyby(app, k).is_some());
     // Speed-ups compare only methods that converged on every leg they solved.
     let all_converged = |x: &TourTotal| x.legs > 0 && x.converged_legs == x.legs;
     let time_of = |m: Method| {
@@ -369,8 +492,21 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
             .map(|x| x.seconds)
     };
     let (t_sn, t_hl) = (time_of(Method::Sn), time_of(Method::Hl));
-    let header = Row::new(["tour", "legs conv", "Σ Δv km/s", "Σ ms", "×sn", "×hl"].map(Cell::from))
-        .style(t.header());
+    let keep = |k: usize| flybys || k != 3;
+    let header = Row::new(super::kept(
+        [
+            "tour",
+            "legs conv",
+            "Σ Δv km/s",
+            "flyby",
+            "Σ ms",
+            "×sn",
+            "×hl",
+        ]
+        .map(Cell::from),
+        keep,
+    ))
+    .style(t.header());
     let body: Vec<Row> = totals
         .iter()
         .map(|x| {
@@ -383,21 +519,37 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
             } else {
                 t.bad()
             };
-            Row::new(vec![
-                name,
-                Cell::from(Span::styled(
-                    format!("{}/{}", x.converged_legs, x.legs),
-                    conv_style,
-                )),
-                Cell::from(super::fixed(x.dv_total_km_s, 4)),
-                Cell::from(sig(x.seconds * 1e3, 3)),
-                Cell::from(ratio(t_sn.filter(|_| all_converged(x)), x.seconds)),
-                Cell::from(ratio(t_hl.filter(|_| all_converged(x)), x.seconds)),
-            ])
+            // Flybys worked out, with the infeasible ones (and those not worked out) apart.
+            let n = x.flybys.len();
+            let fb = match (x.infeasible_flybys, x.incomplete_flybys) {
+                (0, 0) => Cell::from(n.to_string()),
+                (0, q) => Cell::from(Span::styled(format!("{n} {q}?"), t.warn())),
+                (k, _) => Cell::from(Span::styled(format!("{n} {k}✗"), t.bad())),
+            };
+            Row::new(super::kept(
+                vec![
+                    name,
+                    Cell::from(Span::styled(
+                        format!("{}/{}", x.converged_legs, x.legs),
+                        conv_style,
+                    )),
+                    Cell::from(super::fixed(x.dv_total_km_s, 4)),
+                    fb,
+                    Cell::from(sig(x.seconds * 1e3, 3)),
+                    Cell::from(ratio(t_sn.filter(|_| all_converged(x)), x.seconds)),
+                    Cell::from(ratio(t_hl.filter(|_| all_converged(x)), x.seconds)),
+                ],
+                keep,
+            ))
         })
         .collect();
-    let [title_a, table_a] =
-        Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(area);
+    let terms_h = area.height.saturating_sub(totals.len() as u16 + 2);
+    let [title_a, table_a, terms_a] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Length(totals.len() as u16 + 1),
+        Constraint::Length(terms_h),
+    ])
+    .areas(area);
     let solved = app
         .legs
         .iter()
@@ -413,15 +565,27 @@ fn draw_tour(f: &mut Frame, app: &App, area: Rect) {
         )),
         title_a,
     );
-    let widths = [
-        Constraint::Length(6),
-        Constraint::Length(9),
-        Constraint::Length(10),
-        Constraint::Length(8),
-        Constraint::Length(5),
-        Constraint::Length(5),
-    ];
+    let widths = super::kept(
+        [
+            Constraint::Length(6),
+            Constraint::Length(9),
+            Constraint::Length(10),
+            Constraint::Length(7),
+            Constraint::Length(8),
+            Constraint::Length(5),
+            Constraint::Length(5),
+        ],
+        keep,
+    );
     f.render_widget(Table::new(body, widths).header(header), table_a);
+    if terms_h > 0
+        && let Some(x) = tour.total(app.selected_method()).filter(|x| x.legs > 0)
+    {
+        f.render_widget(
+            Paragraph::new(Line::raw(terms_text(x))).wrap(Wrap { trim: true }),
+            terms_a,
+        );
+    }
 }
 
 #[cfg(test)]
