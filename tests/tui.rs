@@ -1828,6 +1828,17 @@ fn a_feasible_and_an_infeasible_flyby_in_legs_and_results() {
     );
     assert!(joined.contains(&terms), "{terms}\n{joined}");
     assert!(line_with(&text, "│fast   3/3").contains("2 1✗"), "{text}");
+    // Leg 1: its own burn at departure, the flyby's at arrival.
+    a.leg_sel = 0;
+    let text = screen(&mut a, 100, 30);
+    assert!(
+        column(&text, 1).contains("Δv departure 1.2500 + arrival flyby = 1.2500 km/s"),
+        "{text}"
+    );
+    assert!(
+        column(&text, 1).contains("flyby of Callisto at arrival (fast) ✓ feasible"),
+        "{text}"
+    );
 }
 
 #[test]

@@ -250,10 +250,25 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rows> {
                     )));
                 }
                 if v.dv_total_km_s.is_some() {
+                    // At a flyby end the burn is the flyby's (below).
+                    let links = res.get(m).map(|r| &r.links);
+                    let end = |flyby: bool, x: Option<f64>| {
+                        if flyby && x.is_none() {
+                            "flyby".to_string()
+                        } else {
+                            kms(x)
+                        }
+                    };
                     lines.push(Line::raw(format!(
                         "Δv departure {} + arrival {} = {} km/s",
-                        kms(v.dv_departure_km_s),
-                        kms(v.dv_arrival_km_s),
+                        end(
+                            links.is_some_and(|l| l.departs_by_flyby),
+                            v.dv_departure_km_s
+                        ),
+                        end(
+                            links.is_some_and(|l| l.arrival_flyby.is_some()),
+                            v.dv_arrival_km_s
+                        ),
                         kms(v.dv_total_km_s)
                     )));
                 }
@@ -476,9 +491,10 @@ fn start_label(p: StartPoint) -> &'static str {
 }
 
 /// Per method over the whole tour, by the library's `tour_total` (as `j2lambert run`
-/// reports it): legs with a converged variant, the tour's Δv (first departure + flybys + stops
-/// + final arrival, the selected method's terms on the line below), its flybys (infeasible
-/// ones counted `✗`) in a scenario with flybys, and the solver time of every variant.
+/// reports it): legs with a converged variant, the tour's Δv (the sum of first departure,
+/// flybys, stops and final arrival, the selected method's terms on the line below), its
+/// flybys (infeasible ones counted `✗`) in a scenario with flybys, and the solver time of
+/// every variant.
 fn draw_tour(f: &mut Frame, app: &App, tour: &TourView, area: Rect) {
     let t = &app.theme;
     let totals = &tour.totals;
