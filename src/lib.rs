@@ -29,6 +29,7 @@ pub mod paths;
 pub mod reference;
 /// Seeded, reproducible random numbers.
 pub mod rng;
+pub mod scan;
 /// Scenario files: tours of legs between positions, orbits and moons; load, check, solve, save.
 pub mod scenario;
 /// J2-perturbed Lambert solvers (sn, hl) on a common leg / solution / shooting core.

@@ -23,6 +23,7 @@ pub mod progress;
 pub mod propagate;
 pub mod run;
 pub mod samples;
+pub mod scan;
 pub mod scenario_arg;
 pub mod solve;
 pub mod train;
@@ -68,6 +69,9 @@ pub enum Command {
     Check(check::Args),
     /// Solve every leg of a scenario and print the Δv, miss, iterations and time per method.
     Run(run::Args),
+    /// Porkchop grid of one leg under J2: departure date x tof over N and branches, to CSV,
+    /// JSON and an SVG heat map.
+    Scan(scan::Args),
     /// Print the user scenario and model directories and the model search order.
     Paths(paths::Args),
     /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it); with
@@ -192,6 +196,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Scan(a)) => scan::run(&a),
         Some(Command::Paths(a)) => paths::run(&a),
         Some(Command::Tui(a)) => tui::run(&a),
         // The TUI on the default scenario; the help when stdout is not a terminal.
