@@ -17,6 +17,7 @@ pub mod body;
 pub mod cli;
 /// J2 acceleration, DOP853 integration, propagation with the state-transition matrix.
 pub mod dynamics;
+pub mod export;
 /// Keplerian Lambert (Izzo 2015), elements, spherical coordinates, Kepler propagation.
 pub mod kepler;
 /// The neural-network guess generator: standardisation, MLP training (candle), the

@@ -13,6 +13,7 @@ pub mod batch;
 pub mod bench;
 pub mod bodies;
 pub mod check;
+pub mod export;
 pub mod forms;
 pub mod lambert;
 pub mod models;
@@ -72,6 +73,8 @@ pub enum Command {
     /// Porkchop grid of one leg under J2: departure date x tof over N and branches, to CSV,
     /// JSON and an SVG heat map.
     Scan(scan::Args),
+    /// Export converged arcs of a scenario as a CCSDS OEM 2.0 file and a CSV ephemeris.
+    Export(export::Args),
     /// Print the user scenario and model directories and the model search order.
     Paths(paths::Args),
     /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it); with
@@ -197,6 +200,7 @@ pub fn run(cli: Cli) -> CmdResult {
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Run(a)) => run::run(&a),
         Some(Command::Scan(a)) => scan::run(&a),
+        Some(Command::Export(a)) => export::run(&a),
         Some(Command::Paths(a)) => paths::run(&a),
         Some(Command::Tui(a)) => tui::run(&a),
         // The TUI on the default scenario; the help when stdout is not a terminal.

@@ -170,19 +170,16 @@ fn setup(args: &Args) -> Result<Setup, CliError> {
                 ));
             };
             let body = super::parse::body(body_name).map_err(|e| bad(format!("--body: {e}")))?;
-            let site =
-                |moon: &Option<String>, r: &Option<crate::Vector3<f64>>, flags: [&str; 2]| match (
-                    moon, r,
-                ) {
-                    (Some(m), _) => moon_named(&body.name, m, flags[0]).map(Site::Moon),
-                    (None, Some(r)) => Ok(Site::Point {
-                        r_km: *r,
-                        v_km_s: None,
-                    }),
-                    (None, None) => {
-                        Err(bad(format!("give {} MOON or {} x,y,z", flags[0], flags[1])))
-                    }
-                };
+            let site = |moon: &Option<String>,
+                        r: &Option<crate::Vector3<f64>>,
+                        flags: [&str; 2]| match (moon, r) {
+                (Some(m), _) => moon_named(&body.name, m, flags[0]).map(Site::Moon),
+                (None, Some(r)) => Ok(Site::Point {
+                    r_km: *r,
+                    v_km_s: None,
+                }),
+                (None, None) => Err(bad(format!("give {} MOON or {} x,y,z", flags[0], flags[1]))),
+            };
             let departure = site(&args.from, &args.r0, ["--from", "--r0"])?;
             let arrival = site(&args.to, &args.rf, ["--to", "--rf"])?;
             let problem = ScanProblem {

@@ -31,7 +31,7 @@ pub use propagate::{
     propagate_with_stm, propagate_with_velocity_partials,
 };
 pub use sundman::propagate_sundman;
-pub use trajectory::sample_trajectory;
+pub use trajectory::{sample_trajectory, sample_trajectory_at};
 
 /// Propagates `s0` under point-mass plus J2 gravity for `tof_s` seconds (negative: backward;
 /// zero: returns `s0`) with the integrator `opts.scheme` names: DOP853 in physical time

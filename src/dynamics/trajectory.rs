@@ -69,6 +69,55 @@ pub fn sample_trajectory(
     Ok(samples)
 }
 
+/// States at `times` (s from the start, increasing, the first 0 and the last `tof_s > 0`)
+/// from one integration, like [`sample_trajectory`]: the first is `s0`, the last the
+/// propagated final state, the others from the dense output (exports at a uniform step).
+pub fn sample_trajectory_at(
+    body: &Body,
+    s0: &State,
+    tof_s: f64,
+    times: &[f64],
+    opts: &PropagationOptions,
+) -> Result<Vec<(f64, State)>, PropagationError> {
+    validate(body, s0, tof_s, opts)?;
+    let ordered = times.windows(2).all(|w| w[1] > w[0]);
+    if times.len() < 2
+        || times[0] != 0.0
+        || times[times.len() - 1] != tof_s
+        || !ordered
+        || tof_s <= 0.0
+    {
+        return Err(PropagationError::InvalidInput {
+            field: "times".into(),
+            value: times.len() as f64,
+            why: "need increasing times from 0 to tof_s > 0",
+        });
+    }
+    let g = J2Gravity::new(body);
+    let rhs = |_t: f64, y: &[f64; 6], dy: &mut [f64; 6]| state_rhs(&g, y, dy);
+    let mut sampler = Sampler {
+        samples: vec![(0.0, *s0)],
+        next: 1,
+        last: times.len() - 1,
+        dir: 1.0,
+        time_of: |k: usize| times[k],
+    };
+    let sol = integrate(
+        rhs,
+        0.0,
+        &s0.to_array(),
+        tof_s,
+        &dop_options(opts),
+        &mut sampler,
+    )?;
+    let mut samples = sampler.samples;
+    while samples.len() < times.len() - 1 {
+        samples.push((times[samples.len()], State::from_array(&sol.y)));
+    }
+    samples.push((tof_s, State::from_array(&sol.y)));
+    Ok(samples)
+}
+
 /// Collects the interior samples from the dense output of the steps that contain them.
 struct Sampler<T: Fn(usize) -> f64> {
     samples: Vec<(f64, State)>,

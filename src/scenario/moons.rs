@@ -139,6 +139,15 @@ fn planet_pole_deg(body: &str) -> Option<(f64, f64)> {
     }
 }
 
+/// The rotation from a body's equatorial frame (the frame of every state of the tool) to the
+/// ICRF, for the bodies whose frame is tied to the ICRF by their IAU pole (Jupiter, Mars,
+/// Earth, where it is the identity); `None` for the others, whose frame has no defined
+/// orientation in the ICRF (their moons' phases are arbitrary).
+pub fn body_to_icrf(body: &str) -> Option<Matrix3<f64>> {
+    planet_pole_deg(&body.to_ascii_lowercase())
+        .map(|(ra, dec)| frame_from_pole(ra, dec).transpose())
+}
+
 /// Obliquity of the ecliptic at J2000, degrees (IAU 2006): the Moon's table is ecliptic.
 const OBLIQUITY_J2000_DEG: f64 = 23.439_279;
 

@@ -69,6 +69,62 @@ pub fn utc_text(tdb_s: f64) -> String {
     )
 }
 
+/// The instant `tdb_s + offset_s` (TDB seconds past J2000, plus an offset added in
+/// hifitime's integer nanoseconds so that a large epoch does not round a small step) as a
+/// calendar date in `scale` with `decimals` (1 to 9) digits of seconds, no zone letter:
+/// `2031-07-04T12:01:09.184000000` (the form of CCSDS message epochs).
+pub fn calendar_text(tdb_s: f64, offset_s: f64, scale: TimeScale, decimals: usize) -> String {
+    if !(tdb_s + offset_s).is_finite() || (tdb_s + offset_s).abs() > 1e11 {
+        return format!("<{} s past J2000 TDB>", tdb_s + offset_s);
+    }
+    let decimals = decimals.clamp(1, 9);
+    let unit = 10i128.pow(9 - decimals as u32);
+    let round_to = |ns: i128| (ns + unit / 2).div_euclid(unit) * unit;
+    let (days, ns_of_day) = if scale == TimeScale::TDB {
+        // TDB has no leap seconds: plain arithmetic from 2000-01-01T12:00:00 TDB, exact to
+        // the nanosecond (hifitime's round trip through TAI can be a nanosecond off).
+        let ns = round_to((tdb_s * 1e9).round() as i128 + (offset_s * 1e9).round() as i128)
+            + 43_200 * 1_000_000_000;
+        let day_ns = 86_400 * 1_000_000_000i128;
+        (ns.div_euclid(day_ns) as i64, ns.rem_euclid(day_ns))
+    } else {
+        let e = j2000_tdb()
+            + hifitime::Duration::from_seconds(tdb_s)
+            + hifitime::Duration::from_seconds(offset_s);
+        // Round to the printed digits in the target scale, so that 59.9999996 s is not cut.
+        let ns = e.to_duration_in_time_scale(scale).total_nanoseconds();
+        let rounded = e + hifitime::Duration::from_total_nanoseconds(round_to(ns) - ns);
+        let (y, mo, d, h, mi, s, n) = rounded.to_gregorian(scale);
+        return format!(
+            "{y:04}-{mo:02}-{d:02}T{h:02}:{mi:02}:{s:02}.{:0decimals$}",
+            n as i128 / unit
+        );
+    };
+    let (y, mo, d) = civil_from_days(days + 10_957);
+    let secs = ns_of_day / 1_000_000_000;
+    format!(
+        "{y:04}-{mo:02}-{d:02}T{:02}:{:02}:{:02}.{:0decimals$}",
+        secs / 3600,
+        secs / 60 % 60,
+        secs % 60,
+        (ns_of_day % 1_000_000_000) / unit
+    )
+}
+
+/// The proleptic Gregorian (year, month, day) of `days` past 1970-01-01 (H. Hinnant's
+/// `civil_from_days`, chrono-compatible algorithms).
+fn civil_from_days(days: i64) -> (i64, u32, u32) {
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z.rem_euclid(146_097);
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(m <= 2), m, d)
+}
+
 /// Reads `n` ASCII digits at the start of `s` (None if there are not `n` of them).
 fn digits(s: &str, n: usize) -> Option<(u32, &str)> {
     let head = s.get(..n)?;
@@ -309,6 +365,36 @@ impl<'de> Deserialize<'de> for Date {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tdb_calendar_text_is_exact() {
+        assert_eq!(
+            calendar_text(0.0, 241_920.0, TimeScale::TDB, 9),
+            "2000-01-04T07:12:00.000000000"
+        );
+        assert_eq!(
+            calendar_text(-43_200.0, 0.25, TimeScale::TDB, 3),
+            "2000-01-01T00:00:00.250"
+        );
+        assert_eq!(
+            calendar_text(-86_400.0 * 366.0, 0.0, TimeScale::TDB, 1),
+            "1998-12-31T12:00:00.0"
+        );
+        // Against hifitime's own calendar, to the microsecond.
+        let d = Date::parse("2031-07-04T12:00:00Z").unwrap();
+        let utc = calendar_text(d.tdb_s, 0.0, TimeScale::UTC, 6);
+        assert_eq!(utc, "2031-07-04T12:00:00.000000");
+        let tdb = calendar_text(d.tdb_s, 0.0, TimeScale::TDB, 3);
+        let hifi = Epoch::from_tdb_seconds(j2000_tdb().to_tdb_seconds() + d.tdb_s)
+            .to_gregorian(TimeScale::TDB);
+        assert_eq!(
+            &tdb[..19],
+            &format!(
+                "{:04}-{:02}-{:02}T{:02}:{:02}:{:02}",
+                hifi.0, hifi.1, hifi.2, hifi.3, hifi.4, hifi.5
+            )
+        );
+    }
 
     #[test]
     fn a_utc_date_is_tdb_seconds_past_j2000() {
