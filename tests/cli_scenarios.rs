@@ -151,7 +151,7 @@ fn run_solves_the_good_legs_writes_json_and_csv_and_fails_for_the_bad_ones() {
     assert_eq!(j["issues"].as_array().unwrap().len(), 2);
     assert_eq!(j["issues"][0]["line"], 14);
     let c = std::fs::read_to_string(&csv).unwrap();
-    assert!(c.starts_with("leg,name,method,revs,branch,converged"));
+    assert!(c.starts_with("leg,name,method,revs,branch,best,status,converged,depart_utc"));
     assert_eq!(c.lines().count(), 2);
 }
 

@@ -17,7 +17,7 @@ use crate::scenario::plan::Plan;
 use crate::scenario::report::LegReport;
 use crate::scenario::time::utc_text;
 use crate::scenario::tour::{TourTotal, solve_tour, tour_total};
-use crate::scenario::{Issue, LegResult};
+use crate::scenario::{Endpoint, Issue, LegResult, Scenario};
 use crate::solve::{Method, Status};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -109,7 +109,7 @@ pub fn run(args: &Args) -> CmdResult {
         super::output::write_report("--json", p, &format!("{j}\n"))?;
     }
     if let Some(p) = &args.csv {
-        super::output::write_report("--csv", p, &report_csv(&results, &totals))?;
+        super::output::write_report("--csv", p, &report_csv(sc, &plan, &results, &totals)?)?;
     }
     let unsolved = results.iter().filter(|r| r.best().is_none()).count();
     Ok(match (issues.len(), unsolved) {
@@ -362,88 +362,162 @@ fn status_key(s: Status) -> String {
 
 /// The flyby columns of the CSV: after the variant the tour takes, for a leg that ends with a
 /// flyby (empty elsewhere).
-fn flyby_columns(totals: &[TourTotal], r: &LegResult, k: usize) -> String {
+fn flyby_columns(totals: &[TourTotal], r: &LegResult, k: usize) -> Vec<String> {
     let f = totals
         .iter()
         .find(|t| t.method == r.method)
         .filter(|_| r.links.chosen == Some(k))
         .and_then(|t| t.flybys.iter().find(|f| f.after_leg == r.index));
     match f {
-        None => ",,,,,,,,".to_string(),
+        None => vec![String::new(); 9],
         Some(f) => {
             let g = &f.flyby;
-            format!(
-                "{},{},{},{},{},{},{},{},{}",
-                g.moon,
-                f.utc,
-                g.v_inf_in_km_s,
-                g.v_inf_out_km_s,
-                g.turn_required_deg,
-                g.turn_max_deg,
+            vec![
+                g.moon.clone(),
+                f.utc.clone(),
+                g.v_inf_in_km_s.to_string(),
+                g.v_inf_out_km_s.to_string(),
+                g.turn_required_deg.to_string(),
+                g.turn_max_deg.to_string(),
                 g.periapsis_altitude_km
                     .map_or_else(String::new, |a| a.to_string()),
-                g.dv_km_s,
-                g.feasible
-            )
+                g.dv_km_s.to_string(),
+                g.feasible.to_string(),
+            ]
         }
     }
 }
 
-fn report_csv(results: &[LegResult], totals: &[TourTotal]) -> String {
-    let mut s = String::from(
-        "leg,name,method,revs,branch,converged,miss_km,iterations,propagations,seconds,\
-         dv_departure_km_s,dv_arrival_km_s,dv_total_km_s,v0_x,v0_y,v0_z,status,min_radius_km,\
-         integration_error_km,error,depart_utc,arrive_utc,chosen,flyby_moon,flyby_utc,\
-         v_inf_in_km_s,v_inf_out_km_s,turn_required_deg,turn_max_deg,periapsis_altitude_km,\
-         flyby_dv_km_s,flyby_feasible\n",
-    );
+/// The CSV header of `run --csv`: one row per leg, method and variant. Legs are numbered
+/// from 1 as in the table; velocities only on converged rows.
+pub const CSV_HEADER: &[&str] = &[
+    "leg",
+    "name",
+    "method",
+    "revs",
+    "branch",
+    "best",
+    "status",
+    "converged",
+    "depart_utc",
+    "arrive_utc",
+    "tof_s",
+    "from",
+    "to",
+    "r0_x_km",
+    "r0_y_km",
+    "r0_z_km",
+    "rf_x_km",
+    "rf_y_km",
+    "rf_z_km",
+    "v0_x_km_s",
+    "v0_y_km_s",
+    "v0_z_km_s",
+    "vf_x_km_s",
+    "vf_y_km_s",
+    "vf_z_km_s",
+    "dv_departure_km_s",
+    "dv_arrival_km_s",
+    "dv_total_km_s",
+    "miss_km",
+    "integration_error_km",
+    "min_radius_km",
+    "iterations",
+    "propagations",
+    "time_ms",
+    "message",
+    "flyby_moon",
+    "flyby_utc",
+    "v_inf_in_km_s",
+    "v_inf_out_km_s",
+    "turn_required_deg",
+    "turn_max_deg",
+    "periapsis_altitude_km",
+    "flyby_dv_km_s",
+    "flyby_feasible",
+];
+
+/// The moon names of a leg's ends (empty for a point or an orbit).
+fn end_names(sc: &Scenario, plan: &Plan, k: usize) -> (String, String) {
+    let Some(Ok(p)) = plan.legs.get(k) else {
+        return (String::new(), String::new());
+    };
+    let from = match sc.legs.get(k).map(|l| &l.departure) {
+        Some(Endpoint::Moon(m) | Endpoint::Flyby { moon: m, .. }) => m.clone(),
+        Some(Endpoint::Previous) => k
+            .checked_sub(1)
+            .and_then(|j| plan.legs.get(j))
+            .and_then(|l| l.as_ref().ok())
+            .and_then(|l| l.arrival_moon.clone())
+            .unwrap_or_default(),
+        _ => String::new(),
+    };
+    (from, p.arrival_moon.clone().unwrap_or_default())
+}
+
+fn report_csv(
+    sc: &Scenario,
+    plan: &Plan,
+    results: &[LegResult],
+    totals: &[TourTotal],
+) -> anyhow::Result<String> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    w.write_record(CSV_HEADER)?;
     let f = |x: Option<f64>| x.map_or_else(String::new, |v| v.to_string());
     for r in results {
-        let name = r.name.replace('"', "\"\"");
+        let (from, to) = end_names(sc, plan, r.index);
+        let best = r.best().map(|b| (b.leg.revs, b.leg.branch));
         for (k, v) in r.variants.iter().enumerate() {
-            let tail = format!(
-                "{},{},{},{}",
+            let sol = v.solution.as_ref().ok();
+            let conv = sol.filter(|s| s.converged);
+            let vel = |pick: fn(&crate::solve::Solution) -> crate::Vector3<f64>, i: usize| {
+                f(conv.map(|s| pick(s)[i]))
+            };
+            let mut row: Vec<String> = vec![
+                (r.index + 1).to_string(),
+                r.name.clone(),
+                r.method.to_string(),
+                v.leg.revs.to_string(),
+                v.leg.branch.to_string(),
+                (best == Some((v.leg.revs, v.leg.branch))).to_string(),
+                sol.map_or_else(|| "error".to_string(), |s| status_key(s.status)),
+                v.converged().to_string(),
                 utc_text(r.links.depart_tdb_s),
                 utc_text(r.links.arrive_tdb_s),
-                r.links.chosen == Some(k),
-                flyby_columns(totals, r, k)
-            );
-            match &v.solution {
-                Ok(sol) => {
-                    s += &format!(
-                        "{},\"{name}\",{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},,{tail}\n",
-                        r.index,
-                        r.method,
-                        v.leg.revs,
-                        v.leg.branch,
-                        sol.converged,
-                        sol.miss_km,
-                        sol.iterations,
-                        sol.propagations + sol.stm_propagations,
-                        sol.seconds,
-                        f(v.dv_departure_km_s),
-                        f(v.dv_arrival_km_s),
-                        f(v.dv_total_km_s),
-                        sol.v0.x,
-                        sol.v0.y,
-                        sol.v0.z,
-                        status_key(sol.status),
-                        sol.min_radius_km,
-                        sol.integration_error_km
-                    );
-                }
-                Err(e) => {
-                    s += &format!(
-                        "{},\"{name}\",{},{},{},false,,,,,,,,,,,,,,\"{}\",{tail}\n",
-                        r.index,
-                        r.method,
-                        v.leg.revs,
-                        v.leg.branch,
-                        e.to_string().replace('"', "\"\"")
-                    );
-                }
-            }
+                v.leg.tof_s.to_string(),
+                from.clone(),
+                to.clone(),
+                v.leg.r0.x.to_string(),
+                v.leg.r0.y.to_string(),
+                v.leg.r0.z.to_string(),
+                v.leg.rf.x.to_string(),
+                v.leg.rf.y.to_string(),
+                v.leg.rf.z.to_string(),
+                vel(|s| s.v0, 0),
+                vel(|s| s.v0, 1),
+                vel(|s| s.v0, 2),
+                vel(|s| s.vf, 0),
+                vel(|s| s.vf, 1),
+                vel(|s| s.vf, 2),
+                f(v.dv_departure_km_s),
+                f(v.dv_arrival_km_s),
+                f(v.dv_total_km_s),
+                f(sol.map(|s| s.miss_km)),
+                f(sol.map(|s| s.integration_error_km)),
+                f(sol.map(|s| s.min_radius_km)),
+                sol.map_or_else(String::new, |s| s.iterations.to_string()),
+                sol.map_or_else(String::new, |s| {
+                    (s.propagations + s.stm_propagations).to_string()
+                }),
+                f(sol.map(|s| s.seconds * 1e3)),
+                match &v.solution {
+                    Ok(s) => s.message.clone().unwrap_or_default(),
+                    Err(e) => e.to_string(),
+                },
+            ];
+            row.extend(flyby_columns(totals, r, k));
+            w.write_record(&row)?;
         }
     }
-    s
+    Ok(String::from_utf8(w.into_inner()?)?)
 }
