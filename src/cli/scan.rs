@@ -78,6 +78,10 @@ pub struct Args {
     /// miss, time.
     #[arg(long, default_value = "dv")]
     pub quantity: String,
+    /// Top of the heat maps' colour scale (default: the 90th percentile of the values);
+    /// cells above it take the top colour.
+    #[arg(long)]
+    pub colour_max: Option<f64>,
     /// The summary's number of best cells.
     #[arg(long, default_value_t = 10)]
     pub top: usize,
@@ -292,7 +296,7 @@ pub fn run(args: &Args) -> CmdResult {
         write_report(
             "--svg",
             p,
-            &svg::heat_map(&title, &s.grid, &cells, quantity)?,
+            &svg::heat_map(&title, &s.grid, &cells, quantity, args.colour_max)?,
         )?;
     }
     if let Some(p) = &args.svg_diff {
@@ -305,7 +309,7 @@ pub fn run(args: &Args) -> CmdResult {
         write_report(
             "--svg-diff",
             p,
-            &svg::heat_map(&title, &s.grid, &cells, Quantity::DvDiff)?,
+            &svg::heat_map(&title, &s.grid, &cells, Quantity::DvDiff, None)?,
         )?;
     }
     let without = cells.iter().filter(|c| c.best.is_none()).count();

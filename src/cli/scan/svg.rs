@@ -17,11 +17,14 @@ const NO_TRANSFER_GREY: RGBColor = RGBColor(228, 228, 228);
 const CONTOURS: usize = 8;
 
 /// The heat map of `quantity` over `cells` (in grid order or not), as SVG text.
+/// Values above `max` (default: the 90th percentile of the cells' values, so that the few
+/// ridges where a transfer nearly fails do not flatten the valleys) take the top colour.
 pub fn heat_map(
     title: &str,
     grid: &ScanGrid,
     cells: &[Cell],
     quantity: Quantity,
+    max: Option<f64>,
 ) -> anyhow::Result<String> {
     let (nd, nt) = (grid.depart_tdb_s.len(), grid.tof_s.len());
     let mut value = vec![vec![None; nt]; nd];
@@ -30,18 +33,16 @@ pub fn heat_map(
         value[c.depart_index][c.tof_index] = quantity.of(c);
         status[c.depart_index][c.tof_index] = Some(c.failure());
     }
-    let finite: Vec<f64> = value.iter().flatten().flatten().copied().collect();
-    let (lo, hi) = finite
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &v| {
-            (a.min(v), b.max(v))
-        });
-    let (lo, hi) = if finite.is_empty() {
-        (0.0, 1.0)
-    } else if hi > lo {
+    let mut finite: Vec<f64> = value.iter().flatten().flatten().copied().collect();
+    finite.sort_by(f64::total_cmp);
+    let lo = finite.first().copied().unwrap_or(0.0);
+    let p90 = finite.get(finite.len() * 9 / 10).copied().unwrap_or(lo);
+    let hi = max.unwrap_or(p90);
+    // A flat or empty map still needs a colour range.
+    let (lo, hi) = if hi > lo {
         (lo, hi)
     } else {
-        (lo - 0.5, hi + 0.5)
+        (lo - 0.5, lo + 0.5)
     };
     // Cell edges: halfway between centres, half a step beyond the ends.
     let edges = |c: &[f64]| -> Vec<f64> {
@@ -59,9 +60,10 @@ pub fn heat_map(
 
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (1000, 640)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1000, 680)).into_drawing_area();
         root.fill(&WHITE)?;
-        let (main, bar) = root.split_horizontally(860);
+        let (top, strip) = root.split_vertically(640);
+        let (main, bar) = top.split_horizontally(860);
         let mut chart = ChartBuilder::on(&main)
             .caption(title, ("sans-serif", 18))
             .margin(10)
@@ -83,7 +85,7 @@ pub fn heat_map(
                 let rect = [(xe[i], ye[j]), (xe[i + 1], ye[j + 1])];
                 match (value[i][j], status[i][j]) {
                     (Some(v), _) => {
-                        let c = ViridisRGB.get_color_normalized(v, lo, hi);
+                        let c = ViridisRGB.get_color_normalized(v.min(hi), lo, hi);
                         chart.draw_series([Rectangle::new(rect, c.filled())])?;
                     }
                     (None, None) => {}
@@ -104,9 +106,13 @@ pub fn heat_map(
             ("no transfer / error (crossed)", NO_TRANSFER_GREY),
         ];
         for (k, (text, colour)) in legend.iter().enumerate() {
-            let y = 600 - 18 * (legend.len() - k) as i32;
-            main.draw(&Rectangle::new([(80, y), (92, y + 12)], colour.filled()))?;
-            main.draw(&Text::new(*text, (98, y), ("sans-serif", 12)))?;
+            let x = 80 + 260 * k as i32;
+            strip.draw(&Rectangle::new([(x, 10), (x + 12, 22)], colour.filled()))?;
+            strip.draw(&Text::new(*text, (x + 18, 10), ("sans-serif", 12)))?;
+        }
+        if finite.last().is_some_and(|&top| top > hi) {
+            let note = format!("cells above {hi:.4} drawn in the top colour");
+            strip.draw(&Text::new(note, (80, 28), ("sans-serif", 12)))?;
         }
         colour_bar(&bar, quantity, lo, hi, finite.is_empty())?;
         root.present()?;
