@@ -198,7 +198,7 @@ pub fn run(args: &Args) -> CmdResult {
             scenario: loaded.scenario.name.clone(),
         };
         let now = hifitime::Epoch::now()
-            .map(|e| crate::scenario::time::tdb_seconds(e))
+            .map(crate::scenario::time::tdb_seconds)
             .unwrap_or(f64::NAN);
         let created = crate::scenario::time::calendar_text(now, 0.0, hifitime::TimeScale::UTC, 3);
         write_report("--oem", p, &oem_text(&plan.body, &object, &arcs, &created))?;

@@ -177,7 +177,9 @@ fn setup(args: &Args) -> Result<Setup, CliError> {
             let site = |moon: &Option<String>,
                         r: &Option<crate::Vector3<f64>>,
                         flags: [&str; 2]| match (moon, r) {
-                (Some(m), _) => moon_named(&body.name, m, flags[0]).map(Site::Moon),
+                (Some(m), _) => {
+                    moon_named(&body.name, m, flags[0]).map(|m| Site::Moon(Box::new(m)))
+                }
                 (None, Some(r)) => Ok(Site::Point {
                     r_km: *r,
                     v_km_s: None,

@@ -31,11 +31,11 @@ fn err(flag: &str, value: &str, why: impl Into<String>) -> GridError {
     }
 }
 
+/// The texts of `FROM..TO/STEP`: FROM, and TO and STEP when given.
+type RangeText<'a> = (&'a str, Option<(&'a str, &'a str)>);
+
 /// Splits `FROM..TO/STEP` into its texts (`TO` and `STEP` absent for a single value).
-fn split_range<'a>(
-    flag: &str,
-    text: &'a str,
-) -> Result<(&'a str, Option<(&'a str, &'a str)>), GridError> {
+fn split_range<'a>(flag: &str, text: &'a str) -> Result<RangeText<'a>, GridError> {
     let t = text.trim();
     let Some((from, rest)) = t.split_once("..") else {
         if t.contains('/') {

@@ -39,7 +39,7 @@ pub use grid::{GridError, MAX_CELLS};
 #[derive(Clone, Debug, PartialEq)]
 pub enum Site {
     /// A moon, at the cell's departure or arrival epoch.
-    Moon(Moon),
+    Moon(Box<Moon>),
     /// A fixed point, km, with the velocity of the orbit there (km/s) when known.
     Point {
         r_km: Vector3<f64>,
@@ -409,9 +409,9 @@ impl ScanProblem {
             .and_then(|p| plan.legs.get(p))
             .and_then(|l| l.as_ref().ok());
         let departure = match &spec.departure {
-            Endpoint::Moon(m) | Endpoint::Flyby { moon: m, .. } => Site::Moon(moon(m)?),
+            Endpoint::Moon(m) | Endpoint::Flyby { moon: m, .. } => Site::Moon(Box::new(moon(m)?)),
             Endpoint::Previous => match previous.and_then(|p| p.arrival_moon.as_deref()) {
-                Some(m) => Site::Moon(moon(m)?),
+                Some(m) => Site::Moon(Box::new(moon(m)?)),
                 None => Site::Point {
                     r_km: planned.r0,
                     v_km_s: planned.departure_velocity,
@@ -423,7 +423,7 @@ impl ScanProblem {
             },
         };
         let arrival = match &planned.arrival_moon {
-            Some(m) => Site::Moon(moon(m)?),
+            Some(m) => Site::Moon(Box::new(moon(m)?)),
             None => Site::Point {
                 r_km: planned.rf,
                 v_km_s: planned.arrival_velocity,
