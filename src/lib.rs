@@ -19,6 +19,8 @@ pub mod cli;
 pub mod dynamics;
 /// Errors and their causes as one line of text.
 pub mod error_text;
+/// Trajectory export of converged arcs: CCSDS OEM 2.0 and CSV ephemerides.
+pub mod export;
 /// Keplerian Lambert (Izzo 2015), elements, spherical coordinates, Kepler propagation.
 pub mod kepler;
 /// The neural-network guess generator: standardisation, MLP training (candle), the
@@ -31,6 +33,8 @@ pub mod paths;
 pub mod reference;
 /// Seeded, reproducible random numbers.
 pub mod rng;
+/// Porkchop scans: one leg solved under J2 over a grid of departure epoch x tof.
+pub mod scan;
 /// Scenario files: tours of legs between positions, orbits and moons; load, check, solve, save.
 pub mod scenario;
 /// J2-perturbed Lambert solvers (sn, hl) on a common leg / solution / shooting core.

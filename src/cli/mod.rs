@@ -13,6 +13,7 @@ pub mod batch;
 pub mod bench;
 pub mod bodies;
 pub mod check;
+pub mod export;
 pub mod forms;
 pub mod lambert;
 pub mod models;
@@ -23,6 +24,7 @@ pub mod progress;
 pub mod propagate;
 pub mod run;
 pub mod samples;
+pub mod scan;
 pub mod solve;
 pub mod train;
 pub mod transfer;
@@ -67,6 +69,11 @@ pub enum Command {
     Check(check::Args),
     /// Solve every leg of a scenario and print the Δv, miss, iterations and time per method.
     Run(run::Args),
+    /// Porkchop grid of one leg under J2: departure date x tof over N and branches, to CSV,
+    /// JSON and an SVG heat map.
+    Scan(scan::Args),
+    /// Export converged arcs of a scenario as a CCSDS OEM 2.0 file and a CSV ephemeris.
+    Export(export::Args),
     /// Print the user scenario and model directories and the model search order.
     Paths(paths::Args),
     /// The terminal UI on a scenario (the default command: `j2lambert` alone opens it); with
@@ -176,6 +183,8 @@ pub fn run(cli: Cli) -> CmdResult {
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Check(a)) => check::run(&a),
         Some(Command::Run(a)) => run::run(&a),
+        Some(Command::Scan(a)) => scan::run(&a),
+        Some(Command::Export(a)) => export::run(&a),
         Some(Command::Paths(a)) => paths::run(&a),
         Some(Command::Tui(a)) => tui::run(&a),
         // The TUI on the default scenario; the help when stdout is not a terminal.
