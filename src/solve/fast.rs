@@ -76,6 +76,12 @@ pub fn solve(
     if let Some(stop) = sh.impact.clone() {
         return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
     }
+    // rf on r0's ray: Newton from the J2 return points of the full-turn family first.
+    if super::resonant::on_ray(leg)
+        && let Some(stop) = super::resonant::solve_from_scan(&mut sh, opts.cap(Method::Fast))
+    {
+        return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
+    }
     let full_turn = full_turn_start(leg, &kep.v0);
     sh.begin(Stage::VirtualTarget {
         from: if full_turn.is_some() {

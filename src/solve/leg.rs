@@ -236,15 +236,20 @@ impl Leg {
                 angle_deg: sin_t.atan2(self.r0.dot(&self.rf)).to_degrees(),
             });
         }
-        let min_tof = min_tof_s(
+        let min_tof = match min_tof_s(
             b.mu_km3_s2,
             &self.r0,
             &self.rf,
             self.revs,
             self.direction,
             self.normal.as_ref(),
-        )
-        .map_err(|e| self.lambert_error(e))?;
+        ) {
+            // Back to r0 itself (a resonant return): the family of period tof / (N + 1).
+            Err(LambertError::ZeroChord { .. }) if super::resonant::on_ray(self) => {
+                return super::resonant::validate(self);
+            }
+            r => r.map_err(|e| self.lambert_error(e))?,
+        };
         if min_tof > self.tof_s {
             return Err(LegError::Infeasible {
                 revs: self.revs,
@@ -275,8 +280,15 @@ impl Leg {
 
     /// The Keplerian Lambert solution to `target` with this leg's revolutions, branch,
     /// direction and normal.
+    /// At zero chord on a full-turn leg (a return to r0 itself) it is the tangential member of
+    /// the family of period tof / (N + 1) ([`super::resonant::kepler_member`]).
     pub fn lambert_to(&self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
-        solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target))
+        match solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target)) {
+            Err(e @ LambertError::ZeroChord { .. }) if super::resonant::on_ray(self) => {
+                super::resonant::kepler_member(self).ok_or(e)
+            }
+            r => r,
+        }
     }
 
     /// A Lambert-solver error on this leg, as a [`LegError`] naming the field.

@@ -18,7 +18,9 @@
 //! - [`fast`](crate::solve::fast): the default, a virtual-target iteration from the Keplerian
 //!   solution's own miss with inexact propagations and layered fallbacks: a search of the
 //!   transfer plane near 180 degrees ([`plane_search`](crate::solve::plane_search)), Broyden,
-//!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2.
+//!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2; on full-turn legs
+//!   (rf on r0's ray: resonant returns, 360-degree legs) first the scan of
+//!   [`resonant`](crate::solve::resonant).
 //!
 //! Adding a method: a `Method` variant, a
 //! file with `pub fn solve(leg, opts) -> Result<Solution, SolveError>` that drives a
@@ -48,6 +50,7 @@ pub mod hl;
 pub mod leg;
 pub mod plane_search;
 pub mod report;
+pub mod resonant;
 pub mod shooting;
 pub mod sn;
 pub mod stage;

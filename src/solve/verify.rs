@@ -221,6 +221,10 @@ pub fn verify(
 /// The family of the arc from [r0, v0] over `leg` that sweeps `swept_rad` (see the module
 /// documentation).
 pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
+    // rf on r0's ray: revs + 1 whole turns, no Keplerian pair to compare with.
+    if super::resonant::on_ray(leg) {
+        return super::resonant::family(leg, v0, swept_rad);
+    }
     // A polar arc (h_z ~ 0, which J2 keeps) goes either way.
     let h = leg.r0.cross(v0);
     let direction = if h.z.abs() <= POLAR_HZ * h.norm() {
