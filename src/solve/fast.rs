@@ -77,8 +77,8 @@ pub fn solve(
         return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
     }
     // rf on r0's ray: Newton from the J2 return points of the full-turn family first.
-    if super::resonant::on_ray(leg)
-        && let Some(stop) = super::resonant::solve_from_scan(&mut sh, opts.cap(Method::Fast))
+    if super::resonant::on_ray(&leg.transfer())
+        && let Some(stop) = super::full_turn::solve_from_scan(&mut sh, opts.cap(Method::Fast))
     {
         return Ok(sh.finish(Method::Fast, kep.v0, kep.v0, stop));
     }

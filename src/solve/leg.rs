@@ -245,8 +245,19 @@ impl Leg {
             self.normal.as_ref(),
         ) {
             // Back to r0 itself (a resonant return): the family of period tof / (N + 1).
-            Err(LambertError::ZeroChord { .. }) if super::resonant::on_ray(self) => {
-                return super::resonant::validate(self);
+            Err(LambertError::ZeroChord { .. }) if super::resonant::on_ray(&self.transfer()) => {
+                if super::resonant::speed_km_s(b.mu_km3_s2, &self.transfer()).is_none() {
+                    return invalid(
+                        "tof",
+                        &format!(
+                            "long enough for an orbit of period tof / (revs + 1) to reach |r0| = \
+                             {} km (rf = r0: a return after whole turns)",
+                            self.r0.norm()
+                        ),
+                        self.tof_s.to_string(),
+                    );
+                }
+                return Ok(());
             }
             r => r.map_err(|e| self.lambert_error(e))?,
         };
@@ -284,8 +295,11 @@ impl Leg {
     /// the family of period tof / (N + 1) ([`super::resonant::kepler_member`]).
     pub fn lambert_to(&self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
         match solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target)) {
-            Err(e @ LambertError::ZeroChord { .. }) if super::resonant::on_ray(self) => {
-                super::resonant::kepler_member(self).ok_or(e)
+            Err(e @ LambertError::ZeroChord { .. })
+                if super::resonant::on_ray(&self.transfer()) =>
+            {
+                super::resonant::kepler_member(self.body.mu_km3_s2, &self.transfer_to(target))
+                    .ok_or(e)
             }
             r => r,
         }

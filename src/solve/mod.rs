@@ -20,6 +20,7 @@
 //!   transfer plane near 180 degrees ([`plane_search`](crate::solve::plane_search)), Broyden,
 //!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2; on full-turn legs
 //!   (rf on r0's ray: resonant returns, 360-degree legs) first the scan of
+//!   [`full_turn`](crate::solve::full_turn) over the family of
 //!   [`resonant`](crate::solve::resonant).
 //!
 //! Adding a method: a `Method` variant, a
@@ -45,6 +46,7 @@
 pub mod continuation;
 pub mod dnn;
 pub mod fast;
+pub mod full_turn;
 pub mod guess;
 pub mod hl;
 pub mod leg;

@@ -221,10 +221,6 @@ pub fn verify(
 /// The family of the arc from [r0, v0] over `leg` that sweeps `swept_rad` (see the module
 /// documentation).
 pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
-    // rf on r0's ray: revs + 1 whole turns, no Keplerian pair to compare with.
-    if super::resonant::on_ray(leg) {
-        return super::resonant::family(leg, v0, swept_rad);
-    }
     // A polar arc (h_z ~ 0, which J2 keeps) goes either way.
     let h = leg.r0.cross(v0);
     let direction = if h.z.abs() <= POLAR_HZ * h.norm() {
@@ -234,6 +230,21 @@ pub fn family_of(leg: &Leg, v0: &Vector3<f64>, swept_rad: f64) -> Family {
     } else {
         Direction::Retrograde
     };
+    // rf on r0's ray: revs + 1 whole turns, and no Keplerian pair to tell the branch (two
+    // radial lines, or one tangential member at zero chord): the leg's own on its count.
+    if super::resonant::on_ray(&leg.transfer()) {
+        let revs = super::resonant::revs_of(swept_rad);
+        let branch = match revs {
+            0 => Branch::Single,
+            n if n == leg.revs => leg.branch,
+            _ => Branch::Left,
+        };
+        return Family {
+            revs,
+            branch: Some(branch),
+            direction,
+        };
+    }
     let mu = leg.body.mu_km3_s2;
     let kepler = |revs: u32, branch: Branch| {
         solve_lambert_branch(
