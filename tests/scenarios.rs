@@ -89,26 +89,54 @@ fn every_shipped_scenario_loads_plans_and_solves_with_verified_solutions() {
     }
 }
 
+/// Issue 15's bars on the shipped tour: a resonant return (k Ganymede periods back to
+/// Ganymede), a leg of 10+ revolutions, every leg converged above the surface, every flyby
+/// feasible, the flybys' dv below 0.5 km/s, the whole tour solved in under 1 s (fast).
 #[test]
-fn the_jovian_tour_has_legs_of_zero_to_ten_revolutions_between_the_four_moons() {
+fn the_jovian_tour_is_a_feasible_gravity_assist_tour_with_a_resonant_and_a_long_leg() {
     let plan = plan_of(SHIPPED[0].1);
-    let revs: Vec<u32> = plan
-        .legs
-        .iter()
-        .flat_map(|l| l.as_ref().unwrap().variants.iter().map(|v| v.revs))
-        .collect();
-    assert_eq!(revs.iter().min(), Some(&0));
-    assert_eq!(revs.iter().max(), Some(&10));
+    let legs: Vec<_> = plan.legs.iter().map(|l| l.as_ref().unwrap()).collect();
+    let moons = builtin_moons("jupiter");
+    let ganymede = moons.iter().find(|m| m.name == "Ganymede").unwrap();
+    let first = &legs[0];
+    assert_eq!(first.arrival_moon.as_deref(), Some("Ganymede"));
+    let periods = first.tof_s / ganymede.period_s();
+    assert!(
+        (periods - periods.round()).abs() < 1e-6 && periods.round() >= 1.0,
+        "{periods}"
+    );
+    assert!(legs.iter().any(|l| l.variants.iter().all(|v| v.revs >= 10)));
     let sc = parse(SHIPPED[0].1).scenario;
     let moons: Vec<String> = sc
         .legs
         .iter()
         .filter_map(|l| match &l.arrival {
-            Endpoint::Moon(m) => Some(m.clone()),
+            Endpoint::Moon(m) | Endpoint::Flyby { moon: m, .. } => Some(m.clone()),
             _ => None,
         })
         .collect();
-    assert_eq!(moons, ["Europa", "Io", "Callisto", "Ganymede"]);
+    assert_eq!(moons, ["Ganymede", "Callisto", "Ganymede", "Europa"]);
+    let results = solve_tour(
+        &plan,
+        None,
+        &ModelLibrary::builtin(),
+        &AtomicBool::new(false),
+        &mut |_| {},
+    );
+    let t = tour_total(Method::Fast, &results);
+    assert_eq!(t.converged_legs, 4);
+    assert_eq!(t.flybys.len(), 3);
+    assert_eq!((t.infeasible_flybys, t.incomplete_flybys), (0, 0));
+    assert!(t.dv_flybys_km_s < 0.5, "{}", t.dv_flybys_km_s);
+    for r in &results {
+        let s = r.best().unwrap().solution.as_ref().unwrap();
+        assert!(
+            s.converged && s.min_radius_km > plan.body.radius_km,
+            "{}",
+            r.name
+        );
+    }
+    assert!(t.seconds < 1.0, "{} s", t.seconds);
 }
 
 #[test]
@@ -461,8 +489,20 @@ tof = "1.5 d"
 
 #[test]
 fn revs_all_lists_the_feasible_counts_and_the_infeasible_ones_with_their_minimum_tof() {
-    let plan = plan_of(SHIPPED[0].1);
-    let leg = plan.legs[2].as_ref().unwrap();
+    let plan = plan_of(
+        r#"
+name = "t"
+body = "jupiter"
+[[legs]]
+name = "Io to Callisto, every revolution count"
+departure = { moon = "Io" }
+arrival = { moon = "Callisto" }
+tof = "40 d"
+revs = "all"
+max_revs = 10
+"#,
+    );
+    let leg = plan.legs[0].as_ref().unwrap();
     let ns: Vec<u32> = leg.variants.iter().map(|v| v.revs).collect();
     assert_eq!(ns[0], 0);
     assert!(ns.windows(2).all(|w| w[0] <= w[1]));
@@ -532,8 +572,12 @@ fn saved_text_keeps_endpoints_inline_and_units_as_written() {
         "{saved}"
     );
     assert!(saved.contains("departure = \"previous\""), "{saved}");
-    assert!(saved.contains("tof = \"2.8 d\""), "{saved}");
-    assert!(saved.contains("revs = \"all\""), "{saved}");
+    assert!(saved.contains("tof = \"29.5 d\""), "{saved}");
+    assert!(
+        saved.contains("arrival = { flyby = \"Callisto\" }"),
+        "{saved}"
+    );
+    assert!(saved.contains("branch = \"right\""), "{saved}");
     assert!(saved.contains("[solver]\nmethod = \"fast\""), "{saved}");
 }
 

@@ -29,8 +29,13 @@ fn library() -> Arc<ModelLibrary> {
     Arc::new(ModelLibrary::builtin())
 }
 
+/// The Jovian tour the TUI tests were written against (legs of 0 to 10 revolutions, a
+/// `revs = "all"` leg with many variants), kept as a fixture when the shipped tour became a
+/// flyby tour: the layouts it exercises are the TUI's, not the tour's.
+const JOVIAN_LEGS: &str = include_str!("data/jovian-legs.toml");
+
 fn jovian() -> j2lambert::scenario::Loaded {
-    Scenario::parse(shipped::DEFAULT, "<built-in scenarios/jovian-tour.toml>").unwrap()
+    Scenario::parse(JOVIAN_LEGS, "<built-in scenarios/jovian-tour.toml>").unwrap()
 }
 
 fn app() -> App {
@@ -381,7 +386,7 @@ fn snapshot_file_that_fails_to_open_changes_nothing() {
 
 #[test]
 fn snapshot_scenario_with_a_rejected_leg() {
-    let text = shipped::DEFAULT.replacen("tof = \"6.6 d\"", "tof = \"6.6 fortnights\"", 1);
+    let text = JOVIAN_LEGS.replacen("tof = \"6.6 d\"", "tof = \"6.6 fortnights\"", 1);
     let loaded = Scenario::parse(&text, "tours/jovian-typo.toml").unwrap();
     assert_eq!(loaded.issues.len(), 1);
     let mut a = App::new(
@@ -564,7 +569,7 @@ fn keys(s: &str) -> Vec<Step> {
 fn event_loop_open_edit_solve_cancel_resize_save_quit() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("tour.toml");
-    std::fs::write(&path, shipped::DEFAULT).unwrap();
+    std::fs::write(&path, JOVIAN_LEGS).unwrap();
 
     let lib = library();
     let (tx, rx) = channel();
@@ -713,10 +718,11 @@ fn capture_command_prints_the_main_screen_after_solving_the_first_leg() {
     for want in [
         "Legs",
         "Results",
-        "Ganymede to Europa",
+        "Ganymede 2:1 resona",
         "fast",
         "hl",
-        "✓ 4/4",
+        // The shipped tour's resonant first leg: hl does not converge on it.
+        "✓ 3/4",
         "Whole tour",
     ] {
         assert!(text.contains(want), "{want} missing:\n{text}");
