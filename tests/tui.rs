@@ -9,7 +9,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use j2lambert::Vector3;
 use j2lambert::bench::Row;
 use j2lambert::learn::library::ModelLibrary;
-use j2lambert::scenario::{LegResult, Scenario, VariantResult, shipped};
+use j2lambert::scenario::{LegResult, Scenario, VariantResult};
 use j2lambert::solve::{LegError, Method, Solution, SolveError, Status};
 use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;

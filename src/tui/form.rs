@@ -183,7 +183,6 @@ impl EditForm {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scenario::shipped;
     use crossterm::event::{KeyCode, KeyModifiers};
 
     fn key(c: KeyCode) -> KeyEvent {
@@ -191,7 +190,9 @@ mod tests {
     }
 
     fn scenario() -> Scenario {
-        Scenario::parse(shipped::DEFAULT, "jovian")
+        // The tour these edits were written against (its first leg an ordinary 0-revolution
+        // leg), kept as a test fixture when the shipped tour became a flyby tour.
+        Scenario::parse(include_str!("../../tests/data/jovian-legs.toml"), "jovian")
             .unwrap()
             .scenario
     }
