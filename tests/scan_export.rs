@@ -5,12 +5,16 @@
 use j2lambert::kepler::Branch;
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::scan::{CellStatus, ScanGrid, ScanProblem, scan};
-use j2lambert::scenario::{Scenario, shipped};
+use j2lambert::scenario::Scenario;
 use j2lambert::solve::{Leg, Method, solve_with_model};
 use j2lambert::{Vector3, dynamics};
 use std::collections::HashMap;
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+/// The Jovian tour these tests were written against (its leg 2: Europa to Io, 2 revolutions),
+/// kept as a fixture when the shipped tour became a gravity-assist tour.
+const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/jovian-legs.toml");
 
 fn j2l(home: &std::path::Path, args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_j2lambert"))
@@ -26,7 +30,7 @@ fn text(o: &Output) -> String {
 }
 
 fn jovian() -> (Scenario, j2lambert::scenario::plan::Plan) {
-    let loaded = Scenario::parse(shipped::find("jovian-tour").unwrap(), "jovian-tour").unwrap();
+    let loaded = Scenario::parse(include_str!("data/jovian-legs.toml"), "jovian-legs").unwrap();
     let plan = loaded.plan().unwrap();
     (loaded.scenario, plan)
 }
@@ -225,7 +229,7 @@ fn the_svg_heat_map_has_its_axes_and_colour_bar() {
         home.path(),
         &[
             "scan",
-            "jovian-tour",
+            FIXTURE,
             "--leg",
             "1",
             "--depart",
@@ -333,14 +337,14 @@ fn the_oem_of_the_tour_reads_back_and_its_ends_are_the_legs() {
     let run_csv = home.path().join("run.csv");
     let out = j2l(
         home.path(),
-        &["run", "jovian-tour", "--csv", run_csv.to_str().unwrap()],
+        &["run", FIXTURE, "--csv", run_csv.to_str().unwrap()],
     );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let out = j2l(
         home.path(),
         &[
             "export",
-            "jovian-tour",
+            FIXTURE,
             "--tour",
             "--oem",
             oem.to_str().unwrap(),
@@ -455,7 +459,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -468,7 +472,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -481,7 +485,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -493,38 +497,24 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         ),
         (
             vec![
-                "scan",
-                "jovian-tour",
-                "--leg",
-                "0",
-                "--depart",
-                "0d",
-                "--tof",
-                "3d",
+                "scan", FIXTURE, "--leg", "0", "--depart", "0d", "--tof", "3d",
             ],
             "--leg 0",
         ),
         (
             vec![
-                "scan",
-                "jovian-tour",
-                "--leg",
-                "9",
-                "--depart",
-                "0d",
-                "--tof",
-                "3d",
+                "scan", FIXTURE, "--leg", "9", "--depart", "0d", "--tof", "3d",
             ],
             "numbered 1 to 4",
         ),
         (
-            vec!["scan", "jovian-tour", "--depart", "0d", "--tof", "3d"],
+            vec!["scan", FIXTURE, "--depart", "0d", "--tof", "3d"],
             "--leg K",
         ),
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -539,7 +529,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -553,23 +543,14 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         ),
         (
             vec![
-                "scan",
-                "jovian-tour",
-                "--leg",
-                "1",
-                "--depart",
-                "0d",
-                "--tof",
-                "3d",
-                "--revs",
-                "0..=40",
+                "scan", FIXTURE, "--leg", "1", "--depart", "0d", "--tof", "3d", "--revs", "0..=40",
             ],
             "--revs",
         ),
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -584,7 +565,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -605,7 +586,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "scan",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "1",
                 "--depart",
@@ -619,25 +600,18 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         ),
         (
             vec![
-                "export",
-                "jovian-tour",
-                "--leg",
-                "1",
-                "--oem",
-                "x.oem",
-                "--step",
-                "0s",
+                "export", FIXTURE, "--leg", "1", "--oem", "x.oem", "--step", "0s",
             ],
             "--step",
         ),
         (
-            vec!["export", "jovian-tour", "--leg", "7", "--oem", "x.oem"],
+            vec!["export", FIXTURE, "--leg", "7", "--oem", "x.oem"],
             "--leg 7",
         ),
         (
             vec![
                 "export",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "2",
                 "--variant",
@@ -650,7 +624,7 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
         (
             vec![
                 "export",
-                "jovian-tour",
+                FIXTURE,
                 "--leg",
                 "2",
                 "--variant",
@@ -660,11 +634,11 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
             ],
             "2L, 2R",
         ),
-        (vec!["export", "jovian-tour", "--leg", "1"], "--oem"),
+        (vec!["export", FIXTURE, "--leg", "1"], "--oem"),
         (
             vec![
                 "export",
-                "jovian-tour",
+                FIXTURE,
                 "--tour",
                 "--oem",
                 missing.to_str().unwrap(),

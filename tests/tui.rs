@@ -9,7 +9,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use j2lambert::Vector3;
 use j2lambert::bench::Row;
 use j2lambert::learn::library::ModelLibrary;
-use j2lambert::scenario::{LegResult, Scenario, VariantResult, shipped};
+use j2lambert::scenario::{LegResult, Scenario, VariantResult};
 use j2lambert::solve::{LegError, Method, Solution, SolveError, Status};
 use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;
@@ -30,8 +30,13 @@ fn library() -> Arc<ModelLibrary> {
     Arc::new(ModelLibrary::builtin())
 }
 
+/// The Jovian tour the TUI tests were written against (legs of 0 to 10 revolutions, a
+/// `revs = "all"` leg with many variants), kept as a fixture when the shipped tour became a
+/// flyby tour: the layouts it exercises are the TUI's, not the tour's.
+const JOVIAN_LEGS: &str = include_str!("data/jovian-legs.toml");
+
 fn jovian() -> j2lambert::scenario::Loaded {
-    Scenario::parse(shipped::DEFAULT, "<built-in scenarios/jovian-tour.toml>").unwrap()
+    Scenario::parse(JOVIAN_LEGS, "<built-in scenarios/jovian-tour.toml>").unwrap()
 }
 
 fn app() -> App {
@@ -387,7 +392,7 @@ fn snapshot_file_that_fails_to_open_changes_nothing() {
 
 #[test]
 fn snapshot_scenario_with_a_rejected_leg() {
-    let text = shipped::DEFAULT.replacen("tof = \"6.6 d\"", "tof = \"6.6 fortnights\"", 1);
+    let text = JOVIAN_LEGS.replacen("tof = \"6.6 d\"", "tof = \"6.6 fortnights\"", 1);
     let loaded = Scenario::parse(&text, "tours/jovian-typo.toml").unwrap();
     assert_eq!(loaded.issues.len(), 1);
     let mut a = App::new(
@@ -577,7 +582,7 @@ fn keys(s: &str) -> Vec<Step> {
 fn event_loop_open_edit_solve_cancel_resize_save_quit() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("tour.toml");
-    std::fs::write(&path, shipped::DEFAULT).unwrap();
+    std::fs::write(&path, JOVIAN_LEGS).unwrap();
 
     let lib = library();
     let (tx, rx) = channel();
@@ -726,7 +731,7 @@ fn capture_command_prints_the_main_screen_after_solving_the_first_leg() {
     for want in [
         "Legs",
         "Results",
-        "Ganymede to Europa",
+        "Ganymede 2:1 resona",
         "fast",
         "hl",
         "1✓",
@@ -1396,7 +1401,7 @@ fn open_accepts_a_shipped_name_and_tab_completes_it() {
 fn tab_completes_file_names_and_lists_the_choices() {
     let dir = tempfile::tempdir().unwrap();
     for n in ["tour-one.toml", "tour-two.toml", "notes.txt"] {
-        std::fs::write(dir.path().join(n), shipped::DEFAULT).unwrap();
+        std::fs::write(dir.path().join(n), JOVIAN_LEGS).unwrap();
     }
     let base = dir.path().display().to_string();
     let mut a = app();

@@ -4,11 +4,11 @@
 //! is reported and left out (exit status 1); the files hold the others.
 
 use super::output::{check_report_target, print_text, write_report};
-use crate::scenario::resolve::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::export::{ExportArc, OemObject, arc_states, ephemeris_csv, oem_text, sample_times};
 use crate::kepler::Branch;
 use crate::scenario::Duration;
+use crate::scenario::resolve::load_scenario;
 use crate::scenario::time::utc_text;
 use crate::scenario::tour::{LegResult, VariantResult, solve_tour};
 use std::path::PathBuf;

@@ -7,11 +7,11 @@
 pub mod svg;
 
 use super::output::{check_report_target, print_text, write_report};
-use crate::scenario::resolve::load_scenario;
 use super::{BadInput, CliError, CmdResult, Outcome};
 use crate::scan::grid::{self, MAX_CELLS};
 use crate::scan::{Cell, CellStatus, Costs, Quantity, ScanGrid, ScanProblem, Site, scan};
 use crate::scenario::moons::{Moon, builtin_moons_at};
+use crate::scenario::resolve::load_scenario;
 use crate::scenario::time::utc_text;
 use crate::solve::{Method, SolveOptions};
 use std::path::PathBuf;

@@ -236,15 +236,31 @@ impl Leg {
                 angle_deg: sin_t.atan2(self.r0.dot(&self.rf)).to_degrees(),
             });
         }
-        let min_tof = min_tof_s(
+        let min_tof = match min_tof_s(
             b.mu_km3_s2,
             &self.r0,
             &self.rf,
             self.revs,
             self.direction,
             self.normal.as_ref(),
-        )
-        .map_err(|e| self.lambert_error(e))?;
+        ) {
+            // Back to r0 itself (a resonant return): the family of period tof / (N + 1).
+            Err(LambertError::ZeroChord { .. }) if super::resonant::on_ray(&self.transfer()) => {
+                if super::resonant::speed_km_s(b.mu_km3_s2, &self.transfer()).is_none() {
+                    return invalid(
+                        "tof",
+                        &format!(
+                            "long enough for an orbit of period tof / (revs + 1) to reach |r0| = \
+                             {} km (rf = r0: a return after whole turns)",
+                            self.r0.norm()
+                        ),
+                        self.tof_s.to_string(),
+                    );
+                }
+                return Ok(());
+            }
+            r => r.map_err(|e| self.lambert_error(e))?,
+        };
         if min_tof > self.tof_s {
             return Err(LegError::Infeasible {
                 revs: self.revs,
@@ -275,8 +291,18 @@ impl Leg {
 
     /// The Keplerian Lambert solution to `target` with this leg's revolutions, branch,
     /// direction and normal.
+    /// At zero chord on a full-turn leg (a return to r0 itself) it is the tangential member of
+    /// the family of period tof / (N + 1) ([`super::resonant::kepler_member`]).
     pub fn lambert_to(&self, target: &Vector3<f64>) -> Result<LambertSolution, LambertError> {
-        solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target))
+        match solve_lambert_branch(self.body.mu_km3_s2, &self.transfer_to(target)) {
+            Err(e @ LambertError::ZeroChord { .. })
+                if super::resonant::on_ray(&self.transfer()) =>
+            {
+                super::resonant::kepler_member(self.body.mu_km3_s2, &self.transfer_to(target))
+                    .ok_or(e)
+            }
+            r => r,
+        }
     }
 
     /// A Lambert-solver error on this leg, as a [`LegError`] naming the field.

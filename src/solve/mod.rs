@@ -18,7 +18,10 @@
 //! - [`fast`](crate::solve::fast): the default, a virtual-target iteration from the Keplerian
 //!   solution's own miss with inexact propagations and layered fallbacks: a search of the
 //!   transfer plane near 180 degrees ([`plane_search`](crate::solve::plane_search)), Broyden,
-//!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2.
+//!   Newton, `hl`, and [`continuation`](crate::solve::continuation) in J2; on full-turn legs
+//!   (rf on r0's ray: resonant returns, 360-degree legs) first the scan of
+//!   [`full_turn`](crate::solve::full_turn) over the family of
+//!   [`resonant`](crate::solve::resonant).
 //!
 //! Adding a method: a `Method` variant, a
 //! file with `pub fn solve(leg, opts) -> Result<Solution, SolveError>` that drives a
@@ -43,11 +46,13 @@
 pub mod continuation;
 pub mod dnn;
 pub mod fast;
+pub mod full_turn;
 pub mod guess;
 pub mod hl;
 pub mod leg;
 pub mod plane_search;
 pub mod report;
+pub mod resonant;
 pub mod shooting;
 pub mod sn;
 pub mod stage;

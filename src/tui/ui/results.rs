@@ -549,7 +549,12 @@ fn draw_tour(f: &mut Frame, app: &App, tour: &TourView, area: Rect) {
                         format!("{}/{}", x.converged_legs, x.legs),
                         conv_style,
                     )),
-                    Cell::from(super::fixed(x.dv_total_km_s, 4)),
+                    // A sum over no converged leg is no Δv.
+                    if x.converged_legs == 0 {
+                        Cell::from(Span::styled("—", t.dim()))
+                    } else {
+                        Cell::from(super::fixed(x.dv_total_km_s, 4))
+                    },
                     fb,
                     Cell::from(sig(x.seconds * 1e3, 3)),
                     Cell::from(ratio(t_sn.filter(|_| all_converged(x)), x.seconds)),
