@@ -311,8 +311,17 @@ fn projection(
     .flatten()
     .map(|(c, pts)| (c, pts.iter().map(pick).collect()))
     .collect();
-    let [canvas_a, ticks_a] =
+    let [plot_a, ticks_a] =
         Layout::vertical([Constraint::Min(2), Constraint::Length(1)]).areas(area);
+    // The vertical axis's ticks in a column of their own, left of the canvas, when there is room.
+    let y_w: u16 = if plot_a.width >= 30 { 6 } else { 0 };
+    let [y_ticks_a, canvas_a] =
+        Layout::horizontal([Constraint::Length(y_w), Constraint::Min(1)]).areas(plot_a);
+    let ticks_a = Rect {
+        x: ticks_a.x + y_w,
+        width: ticks_a.width.saturating_sub(y_w),
+        ..ticks_a
+    };
     let mut title = format!(
         "{name}: {} ±{} R",
         &name[1..],
@@ -348,6 +357,31 @@ fn projection(
         Paragraph::new(Line::styled(super::truncate(&ticks, w), t.dim())),
         ticks_a,
     );
+    if y_w > 0 && inner.height >= 3 {
+        // Top, middle and bottom of the vertical axis, in body radii, on the canvas's rows.
+        let y_name = &name[1..];
+        let top = tick_label(yb[1], set.body_radius_km, false);
+        let bottom = tick_label(yb[0], set.body_radius_km, false);
+        let mut lines = vec![Line::raw(""); (inner.y - plot_a.y) as usize];
+        lines.push(Line::styled(
+            super::truncate(&top, y_w as usize - 1),
+            t.dim(),
+        ));
+        let mid_rows = inner.height as usize - 2;
+        for k in 0..mid_rows {
+            let text = if k == (mid_rows.saturating_sub(1)) / 2 {
+                format!("{y_name}=0")
+            } else {
+                String::new()
+            };
+            lines.push(Line::styled(text, t.dim()));
+        }
+        lines.push(Line::styled(
+            super::truncate(&bottom, y_w as usize - 1),
+            t.dim(),
+        ));
+        f.render_widget(Paragraph::new(lines), y_ticks_a);
+    }
     let body = disk(set.body_radius_km, xb, inner);
     let r0 = [set.r0.x, set.r0.y, set.r0.z];
     let rf = [set.rf.x, set.rf.y, set.rf.z];
