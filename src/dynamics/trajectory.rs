@@ -43,30 +43,7 @@ pub fn sample_trajectory(
         return Ok(samples);
     }
 
-    let g = J2Gravity::new(body);
-    let rhs = |_t: f64, y: &[f64; 6], dy: &mut [f64; 6]| state_rhs(&g, y, dy);
-    let mut sampler = Sampler {
-        samples,
-        next: 1,
-        last: n_points - 1,
-        dir: tof_s.signum(),
-        time_of,
-    };
-    let sol = integrate(
-        rhs,
-        0.0,
-        &s0.to_array(),
-        tof_s,
-        &dop_options(opts),
-        &mut sampler,
-    )?;
-    let mut samples = sampler.samples;
-    // Interior times never reach tof_s, but guard against rounding all the same.
-    while samples.len() < n_points - 1 {
-        samples.push((time_of(samples.len()), State::from_array(&sol.y)));
-    }
-    samples.push((tof_s, State::from_array(&sol.y)));
-    Ok(samples)
+    sample_along(body, s0, tof_s, opts, samples, n_points, time_of)
 }
 
 /// States at `times` (s from the start, increasing, the first 0 and the last `tof_s > 0`)
@@ -93,14 +70,37 @@ pub fn sample_trajectory_at(
             why: "need increasing times from 0 to tof_s > 0",
         });
     }
+    sample_along(
+        body,
+        s0,
+        tof_s,
+        opts,
+        vec![(0.0, *s0)],
+        times.len(),
+        |k: usize| times[k],
+    )
+}
+
+/// One integration of `s0` over `tof_s` (non-zero) that appends the states at `time_of(k)`,
+/// `k = samples.len() .. count - 1`, to `samples` from the dense output, and the final state at
+/// `tof_s` last.
+fn sample_along(
+    body: &Body,
+    s0: &State,
+    tof_s: f64,
+    opts: &PropagationOptions,
+    samples: Vec<(f64, State)>,
+    count: usize,
+    time_of: impl Fn(usize) -> f64,
+) -> Result<Vec<(f64, State)>, PropagationError> {
     let g = J2Gravity::new(body);
     let rhs = |_t: f64, y: &[f64; 6], dy: &mut [f64; 6]| state_rhs(&g, y, dy);
     let mut sampler = Sampler {
-        samples: vec![(0.0, *s0)],
-        next: 1,
-        last: times.len() - 1,
-        dir: 1.0,
-        time_of: |k: usize| times[k],
+        next: samples.len(),
+        samples,
+        last: count - 1,
+        dir: tof_s.signum(),
+        time_of,
     };
     let sol = integrate(
         rhs,
@@ -111,8 +111,9 @@ pub fn sample_trajectory_at(
         &mut sampler,
     )?;
     let mut samples = sampler.samples;
-    while samples.len() < times.len() - 1 {
-        samples.push((times[samples.len()], State::from_array(&sol.y)));
+    // Interior times never reach tof_s, but guard against rounding all the same.
+    while samples.len() < count - 1 {
+        samples.push(((sampler.time_of)(samples.len()), State::from_array(&sol.y)));
     }
     samples.push((tof_s, State::from_array(&sol.y)));
     Ok(samples)
