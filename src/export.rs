@@ -179,7 +179,7 @@ pub fn oem_text(body: &Body, object: &OemObject, arcs: &[ExportArc], creation_ut
         for (t, st) in &a.states {
             let (r, v) = (to_frame(&st.r), to_frame(&st.v));
             s += &format!(
-                "{} {:.6} {:.6} {:.6} {:.9} {:.9} {:.9}\n",
+                "{} {:.7} {:.7} {:.7} {:.10} {:.10} {:.10}\n",
                 epoch(*t),
                 r.x,
                 r.y,

@@ -435,6 +435,36 @@ fn the_oem_of_the_tour_reads_back_and_its_ends_are_the_legs() {
             "{}",
             (r_mid - p.state.r).norm()
         );
+        // The round trip: every state read back is the solver's arc (the export's own sampling
+        // of the verified v0) to 1e-6 km and 1e-9 km/s (the file prints 1e-7 km, 1e-10 km/s).
+        let times = j2lambert::export::sample_times(tof, 1800.0).unwrap();
+        assert_eq!(times.len(), seg.states.len());
+        let arc_opts = dynamics::PropagationOptions {
+            rel_tol: j2lambert::export::EXPORT_TOLERANCE,
+            abs_tol: j2lambert::export::EXPORT_TOLERANCE,
+            ..Default::default()
+        };
+        let arc = dynamics::sample_trajectory_at(
+            &body,
+            &dynamics::State::new(r0, v0),
+            tof,
+            &times,
+            &arc_opts,
+        )
+        .unwrap();
+        for (read, (_, want)) in seg.states.iter().zip(&arc) {
+            let (r, v) = state(read);
+            assert!(
+                (r - want.r).norm() < 1e-6,
+                "state off by {} km",
+                (r - want.r).norm()
+            );
+            assert!(
+                (v - want.v).norm() < 1e-9,
+                "velocity off by {} km/s",
+                (v - want.v).norm()
+            );
+        }
     }
     // The CSV ephemeris: the same states in the body frame, with UTC dates.
     let rows = read_csv(&eph);
