@@ -337,14 +337,14 @@ fn the_oem_of_the_tour_reads_back_and_its_ends_are_the_legs() {
     let run_csv = home.path().join("run.csv");
     let out = j2l(
         home.path(),
-        &["run", FIXTURE, "--csv", run_csv.to_str().unwrap()],
+        &["run", "jovian-tour", "--csv", run_csv.to_str().unwrap()],
     );
     assert_eq!(out.status.code(), Some(0), "{}", text(&out));
     let out = j2l(
         home.path(),
         &[
             "export",
-            FIXTURE,
+            "jovian-tour",
             "--tour",
             "--oem",
             oem.to_str().unwrap(),
