@@ -22,12 +22,14 @@ use super::hit::HitMap;
 use super::input::TextInput;
 use super::keys::{self, Action, Context};
 pub use super::pane::{Pane, PlotKind};
+use super::scan_view::{self, ScanView};
 pub use super::source::Source;
 use super::theme::Theme;
 use super::worker::{Job, JobId, SolveItem, TrajectorySet, WorkerMsg, bench_config};
 use crate::bench;
 use crate::body::Body;
 use crate::learn::library::ModelLibrary;
+use crate::scenario::time::EpochSpec;
 use crate::scenario::{
     BodySpec, BranchChoice, Endpoint, LegResult, LegSpec, Loaded, PlannedLeg, Revs, Scenario,
 };
@@ -302,6 +304,10 @@ pub struct App {
     /// Revisions are never reused, so results of an undone edit cannot pass for the
     /// restored leg's.
     next_revision: u64,
+    /// The Scan view of a leg, when open (it takes the keys and the screen below the popups).
+    pub scan: Option<ScanView>,
+    /// The size of the Scan view's grid (departures, tofs).
+    pub scan_size: (usize, usize),
     pub should_quit: bool,
     /// The screen must be redrawn from scratch (something else wrote to it).
     pub redraw_all: bool,
@@ -375,6 +381,8 @@ impl App {
             next_job: 1,
             next_leg_id: 1,
             next_revision: 1,
+            scan: None,
+            scan_size: scan_view::DEFAULT_SIZE,
             should_quit: false,
             redraw_all: false,
         };
@@ -394,6 +402,7 @@ impl App {
         self.legs.clear();
         self.leg_sel = 0;
         self.variant_sel = 0;
+        self.scan = None;
         self.replan();
         if let Some(b) = &self.body
             && let Some(k) = self.bodies.iter().position(|(x, _)| x.name == b.name)
@@ -807,6 +816,17 @@ impl App {
                     )
                 });
             }
+            WorkerMsg::ScanCell { job, cell } => {
+                if let Some(v) = self.scan.as_mut().filter(|v| v.job == Some(job)) {
+                    v.insert(*cell);
+                }
+            }
+            WorkerMsg::ScanError { job, message } => {
+                if let Some(v) = self.scan.as_mut().filter(|v| v.job == Some(job)) {
+                    v.error = Some(message.clone());
+                }
+                self.error(format!("cannot scan: {message}"));
+            }
             WorkerMsg::Failed { message, .. } => {
                 self.popup = Some(Popup::Error {
                     title: "The solver failed".into(),
@@ -821,9 +841,21 @@ impl App {
                 cancelled,
                 seconds,
             } => {
+                let scan = self.scan.as_mut().filter(|v| v.job == Some(job));
+                let is_scan = scan.is_some();
+                if let Some(v) = scan {
+                    v.job = None;
+                    v.cancelled = cancelled;
+                }
                 if current == Some(job) {
                     let r = self.running.take().expect("running");
-                    let what = if r.bench { "benchmark" } else { "solve" };
+                    let what = if r.bench {
+                        "benchmark"
+                    } else if is_scan {
+                        "scan"
+                    } else {
+                        "solve"
+                    };
                     let took = human_seconds(seconds);
                     if cancelled {
                         self.warn(format!(
@@ -852,6 +884,9 @@ impl App {
         }
         if let Some(popup) = self.popup.take() {
             return self.on_popup_key(popup, key);
+        }
+        if self.scan.is_some() {
+            return self.on_scan_key(key);
         }
         // Every key disarms a pending second press; the action still sees what was armed.
         let armed = self.armed.take();
@@ -912,6 +947,7 @@ impl App {
             Action::SolveLeg => self.solve_selected(),
             Action::SolveTour => self.solve_tour(),
             Action::Bench => self.start_bench(),
+            Action::Scan => self.open_scan(),
             Action::Open => {
                 let dir = match &self.source {
                     Source::File(p) => p
@@ -1552,6 +1588,98 @@ impl App {
             ));
         }
         effects
+    }
+
+    /// Opens the Scan view of the selected leg and starts its scan.
+    fn open_scan(&mut self) -> Vec<Effect> {
+        if self.busy() {
+            return Vec::new();
+        }
+        let Some(slot) = self.legs.get(self.leg_sel) else {
+            self.warn("no leg to scan");
+            return Vec::new();
+        };
+        let planned = match &slot.planned {
+            Ok(p) => p.clone(),
+            Err(e) => {
+                let text = format!("leg '{}' cannot be scanned: {e}", slot.name);
+                self.error(text);
+                return Vec::new();
+            }
+        };
+        let mut view = ScanView::around(slot.id, slot.revision, &planned, self.scan_size);
+        let job = Job::Scan {
+            scenario: Box::new(self.scenario.clone()),
+            leg: self.leg_sel,
+            grid: view.grid.clone(),
+        };
+        let what = format!("scanning {}", slot.name);
+        self.notice = None;
+        let effects = self.start(job, false, what);
+        view.job = self.running.as_ref().map(|r| r.job);
+        self.scan = Some(view);
+        effects
+    }
+
+    /// A key in the Scan view: the cursor, Enter takes the cell into the leg, Esc stops the
+    /// scan (keeping what was solved) and a second Esc closes the view.
+    fn on_scan_key(&mut self, key: KeyEvent) -> Vec<Effect> {
+        let Some(view) = self.scan.as_mut() else {
+            return Vec::new();
+        };
+        match keys::lookup(&[Context::Scan], &key) {
+            Some(Action::Up) => view.step(0, 1),
+            Some(Action::Down) => view.step(0, -1),
+            Some(Action::Left) => view.step(-1, 0),
+            Some(Action::Right) => view.step(1, 0),
+            Some(Action::Cancel) => {
+                if view.job.is_some() {
+                    if let Some(r) = &mut self.running {
+                        r.cancelling = true;
+                    }
+                    view.cancelled = true;
+                    self.info("scan stopped: what was solved is kept (Esc closes)");
+                    return vec![Effect::Cancel];
+                }
+                self.scan = None;
+            }
+            Some(Action::TakeCell) => return self.take_scan_cell(),
+            _ => {}
+        }
+        Vec::new()
+    }
+
+    /// Takes the cursor cell's departure epoch and tof into its leg (an undoable edit) and
+    /// closes the Scan view (stopping the scan if it runs).
+    fn take_scan_cell(&mut self) -> Vec<Effect> {
+        let Some(view) = self.scan.take() else {
+            return Vec::new();
+        };
+        let (i, j) = view.cursor;
+        let depart = view.grid.depart_tdb_s[i];
+        let tof = view.grid.tof_s[j];
+        let Some(k) = self.legs.iter().position(|l| l.id == view.leg_id) else {
+            self.error("the leg is gone; nothing taken");
+            return Vec::new();
+        };
+        let mut spec = self.scenario.legs[k].clone();
+        spec.depart_epoch = Some(EpochSpec::Offset(crate::scenario::Duration {
+            seconds: depart - view.scenario_epoch_tdb_s,
+            text: None,
+        }));
+        spec.tof = Some(crate::scenario::Duration {
+            seconds: tof,
+            text: None,
+        });
+        spec.arrive_epoch = None;
+        self.apply_edit(view.leg_id, spec);
+        if view.job.is_some() {
+            if let Some(r) = &mut self.running {
+                r.cancelling = true;
+            }
+            return vec![Effect::Cancel];
+        }
+        Vec::new()
     }
 
     fn start_bench(&mut self) -> Vec<Effect> {

@@ -99,6 +99,8 @@ pub enum Context {
     ConfirmPopup,
     /// The Fig. 3 view (`j2lambert tui --forms FILE`).
     Fig3,
+    /// The Scan view of a leg (its porkchop grid).
+    Scan,
 }
 
 /// What a key does. Each handler acts on the actions of its own contexts.
@@ -156,6 +158,10 @@ pub enum Action {
     Discard,
     /// The Fig. 3 view's training / validation curves.
     ToggleCurve,
+    /// Open the Scan view of the selected leg.
+    Scan,
+    /// Take the Scan view's cell (its departure epoch and tof) into the leg.
+    TakeCell,
 }
 
 /// When the main screen's status line shows a hint.
@@ -365,6 +371,12 @@ pub static TABLE: &[Entry] = &[
     },
     Entry {
         group: Some(Group::Anywhere),
+        keys: "{g}",
+        help: "scan the leg: departure x tof grid (Δv map)",
+        bindings: &[bind(C::Main, &[ch('g')], A::Scan)],
+    },
+    Entry {
+        group: Some(Group::Anywhere),
         keys: "{q}, {Ctrl-C}",
         help: "quit (asks first with unsaved changes)",
         bindings: &[
@@ -473,6 +485,19 @@ pub static TABLE: &[Entry] = &[
         bindings: &[
             bind(C::ConfirmPopup, &[ch('y'), code(KeyCode::Enter)], A::Yes),
             bind(C::ConfirmPopup, &[ch('n'), code(KeyCode::Esc)], A::No),
+        ],
+    },
+    Entry {
+        group: Some(Group::Popups),
+        keys: "in the scan",
+        help: "{↑↓←→} cell, {Enter} take it into the leg, {Esc} stop / close",
+        bindings: &[
+            bind(C::Scan, &[code(KeyCode::Up), ch('k')], A::Up).hint_as("←↑↓→", "cell"),
+            bind(C::Scan, &[code(KeyCode::Down), ch('j')], A::Down),
+            bind(C::Scan, &[code(KeyCode::Left), ch('h')], A::Left),
+            bind(C::Scan, &[code(KeyCode::Right), ch('l')], A::Right),
+            bind(C::Scan, &[code(KeyCode::Enter)], A::TakeCell).hint("take"),
+            bind(C::Scan, &[code(KeyCode::Esc)], A::Cancel).hint("stop, then close"),
         ],
     },
     Entry {
@@ -592,6 +617,7 @@ mod tests {
             C::ErrorPopup,
             C::ConfirmPopup,
             C::Fig3,
+            C::Scan,
         ] {
             v.push(vec![C::Anywhere, c]);
         }

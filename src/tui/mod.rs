@@ -37,6 +37,7 @@ pub mod hit;
 pub mod input;
 pub mod keys;
 pub mod pane;
+pub mod scan_view;
 pub mod source;
 pub mod terminal;
 pub mod theme;

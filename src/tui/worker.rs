@@ -14,7 +14,8 @@ use crate::body::Body;
 use crate::dynamics::{PropagationOptions, State, sample_trajectory};
 use crate::learn::library::ModelLibrary;
 use crate::learn::ranges::SampleRanges;
-use crate::scenario::{LegResult, PlannedLeg, solve_leg};
+use crate::scan::{Cell, ScanGrid, ScanProblem, scan};
+use crate::scenario::{LegResult, PlannedLeg, Scenario, solve_leg};
 use crate::solve::{Method, Solution, SolveOptions};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -48,6 +49,13 @@ pub enum Job {
     },
     /// Run the benchmark one revolution count at a time (so it can be cancelled between them).
     Bench { config: bench::Config },
+    /// Scan leg `leg` (0-based) of `scenario` over `grid` (the library's porkchop scan, in
+    /// parallel), streaming each cell as it finishes.
+    Scan {
+        scenario: Box<Scenario>,
+        leg: usize,
+        grid: ScanGrid,
+    },
 }
 
 impl Job {
@@ -56,6 +64,7 @@ impl Job {
         match self {
             Job::Solve { items, methods, .. } => items.len() * methods.len(),
             Job::Bench { config } => config.cases.revs.len(),
+            Job::Scan { grid, .. } => grid.cells(),
         }
     }
 }
@@ -103,6 +112,10 @@ pub enum WorkerMsg {
     },
     /// Benchmark rows of one revolution count.
     BenchRows { job: JobId, rows: Vec<bench::Row> },
+    /// One cell of a scan, solved.
+    ScanCell { job: JobId, cell: Box<Cell> },
+    /// The scan could not start (the leg cannot be scanned): why.
+    ScanError { job: JobId, message: String },
     /// The job panicked (a bug): the message, before its [`WorkerMsg::Finished`].
     Failed { job: JobId, message: String },
     /// The job ended (after its last message), cancelled or not.
@@ -288,7 +301,69 @@ pub fn run_job(
             }
             false
         }
+        Job::Scan {
+            scenario,
+            leg,
+            grid,
+        } => run_scan(id, scenario, *leg, grid, cancel, library, send),
     }
+}
+
+/// A scan job: the library's parallel scan on a thread of its own, its cells passed on
+/// through `send` as they finish (so a cancel or a closed sink stops it between cells).
+fn run_scan(
+    id: JobId,
+    scenario: &Scenario,
+    leg: usize,
+    grid: &ScanGrid,
+    cancel: &AtomicBool,
+    library: &ModelLibrary,
+    send: &dyn Fn(WorkerMsg) -> bool,
+) -> bool {
+    let problem = match scenario.plan().map_err(|e| e.to_string()).and_then(|plan| {
+        ScanProblem::from_plan(scenario, &plan, leg, library).map_err(|e| e.to_string())
+    }) {
+        Ok(p) => p,
+        Err(message) => {
+            send(WorkerMsg::ScanError { job: id, message });
+            return false;
+        }
+    };
+    let model = library.get(&problem.body.name).map(|e| &e.guess);
+    let total = grid.cells();
+    let (tx, rx) = channel::<Cell>();
+    let tx = std::sync::Mutex::new(tx);
+    std::thread::scope(|s| {
+        s.spawn(move || {
+            scan(&problem, grid, model, cancel, &|c: &Cell| {
+                if let Ok(t) = tx.lock() {
+                    let _ = t.send(c.clone());
+                }
+            });
+            // Dropping the sender ends the loop below.
+            drop(tx);
+        });
+        let mut done = 0;
+        for cell in rx.iter() {
+            done += 1;
+            let listening = send(WorkerMsg::ScanCell {
+                job: id,
+                cell: Box::new(cell),
+            });
+            if !listening {
+                cancel.store(true, Ordering::Relaxed);
+            }
+            if done % 16 == 0 || done == total {
+                send(WorkerMsg::Progress {
+                    job: id,
+                    done,
+                    total,
+                    what: "scan".into(),
+                });
+            }
+        }
+    });
+    cancel.load(Ordering::Relaxed)
 }
 
 /// The benchmark the Plots pane runs: `cases_per_rev` random legs of `body` per N = 0..=10,

@@ -17,6 +17,7 @@ pub mod legs;
 pub mod plots;
 pub mod prompt;
 pub mod results;
+pub mod scan;
 
 use super::app::{App, Level, MIN_HEIGHT, MIN_WIDTH, Pane, Popup};
 use super::hit::{HitMap, PaneHit, Rows};
@@ -75,7 +76,9 @@ pub fn draw(f: &mut Frame, app: &App) -> HitMap {
     .areas(area);
     hits.tabs = draw_header(f, app, header);
     draw_status(f, app, status);
-    if is_wide(area) {
+    if let Some(v) = &app.scan {
+        scan::draw(f, app, v, main);
+    } else if is_wide(area) {
         let [left, right] =
             Layout::horizontal([Constraint::Percentage(42), Constraint::Percentage(58)])
                 .areas(main);
@@ -243,6 +246,7 @@ fn draw_status(f: &mut Frame, app: &App, area: Rect) {
             };
             Line::from(Span::styled(format!(" {}", n.text), style))
         }
+        None if app.scan.is_some() => hints(app, Context::Scan),
         None => hints(app, Context::Main),
     };
     f.render_widget(Paragraph::new(left), l);
