@@ -2104,3 +2104,138 @@ fn the_run_loop_resolves_clicks_against_the_frame_it_drew() {
     let text = buffer_text(term.backend().buffer());
     assert!(text.contains("Results Europa to Io"), "{text}");
 }
+
+/// The Scan view on a 4x4 grid: `g` opens it and starts the scan, the real job's cells
+/// (run here on the test's thread) fill the map, the cursor moves and shows its cell, Enter
+/// takes the cell's epoch and tof into the leg (undoable), Esc stops a running scan and keeps
+/// its cells, a second Esc closes the view.
+#[test]
+fn scan_view_streams_cells_moves_takes_and_cancels() {
+    use j2lambert::tui::worker::{Job, run_job};
+    use std::sync::atomic::AtomicBool;
+    let mut app = app();
+    app.scan_size = (4, 4);
+    let tof_before = app.scenario.legs[0].tof.clone();
+    let effects = app.update(Event::char('g'));
+    let (id, job) = effects
+        .into_iter()
+        .find_map(|e| match e {
+            Effect::Start(id, job) => Some((id, job)),
+            _ => None,
+        })
+        .expect("g starts a job");
+    assert!(matches!(*job, Job::Scan { .. }));
+    let view = app.scan.as_ref().expect("the Scan view is open");
+    assert_eq!(view.cells.len(), 16);
+    assert_eq!(view.solved(), 0);
+    let blank = screen(&mut app, 80, 24);
+    assert!(blank.contains("0 of 16 cells, running"), "{blank}");
+
+    // The real worker job, its messages fed back as the run loop would.
+    let (tx, rx) = channel();
+    let cancel = AtomicBool::new(false);
+    let lib = library();
+    let cancelled = run_job(id, &job, &cancel, &lib, &|m| tx.send(m).is_ok());
+    assert!(!cancelled);
+    drop(tx);
+    let msgs: Vec<WorkerMsg> = rx.iter().collect();
+    let cells = msgs
+        .iter()
+        .filter(|m| matches!(m, WorkerMsg::ScanCell { .. }))
+        .count();
+    assert_eq!(cells, 16, "every cell streamed");
+    // Half of them first: the map fills in as they stream.
+    let mut msgs = msgs.into_iter();
+    for m in msgs.by_ref().take(8) {
+        app.update(Event::Worker(m));
+    }
+    let part = app.scan.as_ref().unwrap().solved();
+    assert!((1..16).contains(&part), "{part}");
+    for m in msgs {
+        app.update(Event::Worker(m));
+    }
+    app.update(Event::Worker(WorkerMsg::Finished {
+        job: id,
+        cancelled: false,
+        seconds: 0.5,
+    }));
+    let view = app.scan.as_ref().unwrap();
+    assert_eq!(view.solved(), 16);
+    assert!(view.job.is_none());
+    assert!(app.running.is_none());
+    let text = screen(&mut app, 80, 24);
+    assert!(text.contains("16 of 16 cells, done"), "{text}");
+    assert!(text.contains("UTC departure"), "{text}");
+    assert!(text.contains("km/s"), "{text}");
+    assert!(text.contains("tof "), "{text}");
+    insta::assert_snapshot!("scan_view_4x4_80x24", text);
+
+    // The cursor starts at the centre (2, 2); ↑ is a longer tof, ← an earlier departure.
+    assert_eq!(app.scan.as_ref().unwrap().cursor, (2, 2));
+    app.update(key(KeyCode::Up));
+    app.update(key(KeyCode::Left));
+    app.update(key(KeyCode::Left));
+    app.update(key(KeyCode::Left)); // stops at the edge
+    let view = app.scan.as_ref().unwrap();
+    assert_eq!(view.cursor, (0, 3));
+    let (want_depart, want_tof) = (view.grid.depart_tdb_s[0], view.grid.tof_s[3]);
+
+    // Enter takes the cell into the leg (an undoable edit) and closes the view.
+    let effects = app.update(key(KeyCode::Enter));
+    assert!(
+        effects.is_empty(),
+        "the scan had finished: nothing to cancel"
+    );
+    assert!(app.scan.is_none());
+    let leg = &app.scenario.legs[0];
+    assert_eq!(leg.tof.as_ref().map(|d| d.seconds), Some(want_tof));
+    assert!(leg.arrive_epoch.is_none());
+    let planned = app.legs[0].planned.as_ref().expect("still plannable");
+    assert!((planned.depart_tdb_s - want_depart).abs() < 1e-6);
+    assert!((planned.tof_s - want_tof).abs() < 1e-9);
+    assert!(app.dirty);
+    app.update(Event::char('u'));
+    assert_eq!(app.scenario.legs[0].tof, tof_before, "u undoes the take");
+
+    // Esc while it runs: cancel, keep the cells; a second Esc closes.
+    let effects = app.update(Event::char('g'));
+    let id = effects
+        .iter()
+        .find_map(|e| match e {
+            Effect::Start(id, _) => Some(*id),
+            _ => None,
+        })
+        .expect("a second scan starts");
+    let first_cell = cells_of(&app, id);
+    app.update(Event::Worker(first_cell));
+    let effects = app.update(key(KeyCode::Esc));
+    assert!(effects.iter().any(|e| matches!(e, Effect::Cancel)));
+    assert!(app.scan.is_some(), "the first Esc only stops the scan");
+    app.update(Event::Worker(WorkerMsg::Finished {
+        job: id,
+        cancelled: true,
+        seconds: 0.1,
+    }));
+    let view = app.scan.as_ref().unwrap();
+    assert!(view.cancelled && view.job.is_none());
+    assert_eq!(view.solved(), 1, "what was solved is kept");
+    let text = screen(&mut app, 80, 24);
+    assert!(text.contains("1 of 16 cells, stopped (kept)"), "{text}");
+    app.update(key(KeyCode::Esc));
+    assert!(app.scan.is_none(), "the second Esc closes the view");
+}
+
+/// One solved cell of the open scan (its first), as the worker would send it.
+fn cells_of(app: &App, job: u64) -> WorkerMsg {
+    let v = app.scan.as_ref().unwrap();
+    let scenario = app.scenario.clone();
+    let plan = scenario.plan().unwrap();
+    let problem =
+        j2lambert::scan::ScanProblem::from_plan(&scenario, &plan, 0, &ModelLibrary::builtin())
+            .unwrap();
+    let cell = j2lambert::scan::solve_cell(&problem, &v.grid, 0, None);
+    WorkerMsg::ScanCell {
+        job,
+        cell: Box::new(cell),
+    }
+}
