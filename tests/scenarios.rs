@@ -603,29 +603,7 @@ fn the_readme_example_scenario_is_valid() {
 }
 
 /// A Jovian scenario with a date epoch and two flybys; `extra` replaces nothing when empty.
-const FLYBY_TOUR: &str = r#"
-name = "flybys"
-body = "jupiter"
-epoch = "2031-07-04T12:00:00Z"
-
-[[legs]]
-name = "Ganymede to Callisto"
-departure = { moon = "Ganymede" }
-arrival = { flyby = "Callisto" }
-tof = "6 d"
-
-[[legs]]
-name = "Callisto to Ganymede"
-departure = "previous"
-arrival = { flyby = "Ganymede", min_altitude_km = 200 }
-tof = "7 d"
-
-[[legs]]
-name = "Ganymede to Europa"
-departure = { flyby = "Ganymede" }
-arrival = { moon = "Europa" }
-arrive_epoch = "2031-07-20T00:00:00Z"
-"#;
+const FLYBY_TOUR: &str = include_str!("data/flyby-tour.toml");
 
 #[test]
 fn a_flyby_tour_adds_first_departure_flybys_and_final_arrival() {
@@ -727,7 +705,7 @@ fn bad_flybys_and_dates_are_named_errors_and_the_other_legs_plan() {
     .unwrap_err()
     .to_string();
     assert!(
-        e.contains("t.toml:4:") && e.contains("not an ISO 8601 UTC date"),
+        e.contains("t.toml:3:") && e.contains("not an ISO 8601 UTC date"),
         "{e}"
     );
 }

@@ -1633,29 +1633,7 @@ fn legs_status_counts_variants_and_ticks_only_real_solutions() {
 
 /// Three legs joined by two flybys (Callisto, then Ganymede at 200 km at least), then a
 /// rendezvous with Europa.
-const FLYBY_TOUR: &str = r#"
-name = "flybys"
-body = "jupiter"
-epoch = "2031-07-04T12:00:00Z"
-
-[[legs]]
-name = "Ganymede to Callisto"
-departure = { moon = "Ganymede" }
-arrival = { flyby = "Callisto" }
-tof = "6 d"
-
-[[legs]]
-name = "Callisto to Ganymede"
-departure = "previous"
-arrival = { flyby = "Ganymede", min_altitude_km = 200 }
-tof = "7 d"
-
-[[legs]]
-name = "Ganymede to Europa"
-departure = { flyby = "Ganymede" }
-arrival = { moon = "Europa" }
-arrive_epoch = "2031-07-20T00:00:00Z"
-"#;
+const FLYBY_TOUR: &str = include_str!("data/flyby-tour.toml");
 
 fn flyby_app() -> App {
     App::new(
