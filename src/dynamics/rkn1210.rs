@@ -19,6 +19,7 @@
 
 use super::j2::J2Gravity;
 use super::propagate::{Propagation, PropagationError, PropagationOptions, State, validate};
+use super::sundman::step_angle;
 use crate::body::Body;
 use crate::dynamics::IntegrationError;
 use nalgebra::Vector3;
@@ -443,14 +444,6 @@ fn osculating_periapsis_km(mu: f64, r: &Vector3<f64>, v: &Vector3<f64>) -> f64 {
     let e = (v.cross(&h) / mu - r / r.norm()).norm();
     let rp = p / (1.0 + e);
     if rp.is_finite() { rp } else { 0.0 }
-}
-
-/// The angle from `r_old` to `r_new` about `r_old x v_old`, in (-pi, pi].
-fn step_angle(r_old: &Vector3<f64>, v_old: &Vector3<f64>, r_new: &Vector3<f64>) -> f64 {
-    let c = r_old.cross(r_new);
-    let h = r_old.cross(v_old);
-    let sin = c.norm().copysign(c.dot(&h));
-    sin.atan2(r_old.dot(r_new))
 }
 
 #[cfg(test)]

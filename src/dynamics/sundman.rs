@@ -174,7 +174,7 @@ fn propagate_swept(
 
 /// The angle from `r_old` to `r_new` about the angular momentum `r_old x v_old`, in
 /// (-pi, pi]: one step of an arc turns far less than half a revolution.
-fn step_angle(r_old: &Vector3<f64>, v_old: &Vector3<f64>, r_new: &Vector3<f64>) -> f64 {
+pub(crate) fn step_angle(r_old: &Vector3<f64>, v_old: &Vector3<f64>, r_new: &Vector3<f64>) -> f64 {
     let c = r_old.cross(r_new);
     let h = r_old.cross(v_old);
     let sin = c.norm().copysign(c.dot(&h));
