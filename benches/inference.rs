@@ -1,7 +1,8 @@
 //! Single-inference cost of the guess network (10-50x4-3 tanh): the hand-written f64 pass,
 //! the full model prediction (with standardisation), candle on one row for comparison, and the
 //! whole guess a solver asks for (features of the shipped Jupiter `dv2-lin` model, including
-//! its two-body linearised correction, network, decoding).
+//! its two-body linearised correction, network, decoding), and the same guess by the universal
+//! `dv2-any` model.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use j2lambert::learn::{
@@ -97,6 +98,18 @@ fn guess(c: &mut Criterion) {
     };
     c.bench_function("igg_guess_jupiter_dv2_lin", |b| {
         b.iter(|| entry.guess.correction(black_box(&ctx)))
+    });
+    // The universal model on the same leg (Jupiter's units, J2 as an input), and on a custom
+    // body, which it encodes in that body's units.
+    let Some(any) = lib.universal() else {
+        return;
+    };
+    let jupiter = j2lambert::Body::builtin("jupiter").expect("built in");
+    c.bench_function("igg_guess_universal_dv2_any", |b| {
+        b.iter(|| {
+            any.guess
+                .correction_for(black_box(&jupiter), black_box(&ctx))
+        })
     });
 }
 

@@ -94,7 +94,7 @@ fn main() {
     let (mut kepler_all, mut net_all) = (0.0, 0.0);
     let (mut mismatched, mut matched) = (Class::default(), Class::default());
     for (k, s) in samples.iter().enumerate() {
-        let guess = network_guess(model, s, &prop);
+        let guess = network_guess(model, &model.body, s, &prop);
         let e = (s.v0 - guess).norm();
         kepler_all += s.dv0().norm();
         net_all += e;

@@ -33,6 +33,9 @@ pub enum BodyError {
     },
 }
 
+/// The largest J2 a body may have.
+pub const MAX_J2: f64 = 0.05;
+
 /// The built-in table: (name, mu km^3/s^2, R km, J2).
 const BUILTIN: [(&str, f64, f64, f64); 6] = [
     ("jupiter", 1.26686534e8, 71492.0, 1.4736e-2),
@@ -75,7 +78,7 @@ impl Body {
             .collect()
     }
 
-    /// A user-defined body; mu and radius must be finite and positive, J2 finite and >= 0.
+    /// A user-defined body; mu and radius must be finite and positive, J2 in [0, [`MAX_J2`]].
     pub fn custom(name: &str, mu_km3_s2: f64, radius_km: f64, j2: f64) -> Result<Body, BodyError> {
         let invalid = |field, what, value| BodyError::Invalid {
             name: name.to_string(),
@@ -89,8 +92,10 @@ impl Body {
         if !(radius_km.is_finite() && radius_km > 0.0) {
             return Err(invalid("radius", "finite and positive (km)", radius_km));
         }
-        if !(j2.is_finite() && j2 >= 0.0) {
-            return Err(invalid("j2", "finite and >= 0", j2));
+        // No planet comes near 0.05 (Saturn's 0.0163 is the largest; all the mass on the
+        // equator's rim would give 0.5): above it the value is a slip, not a body.
+        if !(j2.is_finite() && (0.0..=MAX_J2).contains(&j2)) {
+            return Err(invalid("j2", "finite and in [0, 0.05]", j2));
         }
         Ok(Body {
             name: name.to_ascii_lowercase(),

@@ -233,7 +233,11 @@ fn order_is_kept_when_later_lines_finish_first() {
         assert_eq!(line["id"], i);
         assert_eq!(
             line["error"],
-            format!("line {}: field body: missing", i + 2)
+            format!(
+                "line {}: field body: missing (a built-in name, or give mu, radius and j2 for a \
+                 custom body)",
+                i + 2
+            )
         );
     }
     assert_eq!(r[201]["solutions"][0]["converged"], true);
@@ -298,7 +302,7 @@ fn strict_input_names_unknown_and_repeated_keys_and_values_out_of_range() {
     let cases: Vec<(String, &str)> = vec![
         (
             format!(r#"{{"id":1,{leg},"prograd":false}}"#),
-            r#"line 1: unknown field "prograd" (did you mean prograde?); a batch line has the fields id, body, r0, rf, tof, revs, branch, prograde, normal, min_radius_km"#,
+            r#"line 1: unknown field "prograd" (did you mean prograde?); a batch line has the fields id, body, mu, radius, j2, r0, rf, tof, revs, branch, prograde, normal, min_radius_km"#,
         ),
         (
             format!(r#"{{"id":2,{leg},"note":"x"}}"#),
@@ -523,7 +527,9 @@ fn random_line(rng: &mut Rng) -> Vec<u8> {
     let mut parts = Vec::new();
     for key in j2lambert::cli::batch::FIELDS {
         let required = ["body", "r0", "rf", "tof", "revs"].contains(&key);
-        if rng.below(20) >= if required { 19 } else { 6 } {
+        // A custom body's constants are rare, so most lines still name a body.
+        let custom = ["mu", "radius", "j2"].contains(&key);
+        if rng.below(20) >= if required { 19 } else if custom { 2 } else { 6 } {
             continue;
         }
         let value = if rng.below(8) == 0 {
@@ -542,6 +548,9 @@ fn random_line(rng: &mut Rng) -> Vec<u8> {
                 }
                 "prograde" => Value::from(rng.below(2) == 0),
                 "min_radius_km" => Value::from(rng.range(0.0, 3e5)),
+                "mu" => Value::from(rng.range(-1e3, 2e8)),
+                "radius" => Value::from(rng.range(-1e3, 8e4)),
+                "j2" => Value::from(rng.range(-0.01, 0.06)),
                 _ => random_value(rng, 2),
             }
         };

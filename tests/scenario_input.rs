@@ -256,7 +256,7 @@ fn cases() -> Vec<Case> {
             "0.9",
             "",
             "body.j2",
-            "must be at most 0.5",
+            "j2 must be finite and in [0, 0.05], got 0.9",
         ),
         top(
             &moon("name = \"Dione\"\nperiod = \"2.7 d\""),

@@ -4,7 +4,9 @@
 //! Input line: `{"id": "c1", "body": "jupiter", "r0": [x, y, z], "rf": [x, y, z], "tof": s,
 //! "revs": N}` with optional `"branch": "left" | "right" | "both" | "single"` (default: both
 //! for N >= 1), `"prograde": true | false` (default true), `"normal": [x, y, z]` and
-//! `"min_radius_km": r`. Input is strict: an unknown key (e.g. a misspelt `"prograd"`, which
+//! `"min_radius_km": r`. A custom body: `"mu"` (km^3/s^2), `"radius"` (km) and `"j2"` together
+//! instead of a built-in `"body"` (which may then name it); its legs are seeded by the universal
+//! guess model. Input is strict: an unknown key (e.g. a misspelt `"prograd"`, which
 //! would otherwise silently give the prograde solution) or a key given twice is an error that
 //! names it. Output line: `{"id": .., "method": .., "solutions": [{"branch", "converged",
 //! "v0", "vf", "miss_km", "iterations", "propagations", "seconds", "kepler_v0", "guess_v0",
@@ -154,7 +156,7 @@ pub fn process_line(
     let mut sols = Vec::with_capacity(case.legs.len());
     let mut converged = true;
     for leg in &case.legs {
-        let model = lib.get(&leg.body.name).map(|e| &e.guess);
+        let model = lib.guess_for(&leg.body);
         match solve_with_model(leg, method, opts, model) {
             Ok(s) => {
                 converged &= s.converged;

@@ -19,9 +19,9 @@ use std::time::Instant;
 /// Arguments of `j2lambert bench`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name).
-    #[arg(long, default_value = "jupiter", value_parser = parse::body)]
-    pub body: Body,
+    /// Central body: --body NAME (default jupiter), or a custom body's --mu, --radius, --j2.
+    #[command(flatten)]
+    pub body: super::body_args::BodyArgs,
     /// Cases per revolution count [default: 1000; with --stress 100 per revolution count and
     /// angle].
     #[arg(long)]
@@ -328,16 +328,17 @@ pub fn run(args: &Args) -> CmdResult {
         check_report_target("--csv", p)?;
     }
     let pool = super::thread_pool(args.threads)?;
+    let body = &args.body.resolve(Some("jupiter"))?;
     let lib = args.models.library();
-    let entry = lib
-        .get(&args.body.name)
-        .filter(|e| e.guess.matches_body(&args.body));
+    let entry = lib.choose(body).map(|c| c.entry);
     let model = entry.map(|e| &e.guess);
+    // The universal model's box is every body's; a body's legs come from its own default box.
     let ranges = model
+        .filter(|m| !m.is_universal())
         .map(|m| m.ranges.clone())
-        .unwrap_or_else(|| SampleRanges::default_for(&args.body.name));
+        .unwrap_or_else(|| SampleRanges::default_for(&body.name));
     if let Some(c) = &args.monte_carlo {
-        return run_monte_carlo(args, &c.0, &pool, model, &ranges, entry.is_some());
+        return run_monte_carlo(args, body, &c.0, &pool, model, &ranges, entry.is_some());
     }
     let model_line = match entry {
         Some(e) => format!(
@@ -347,15 +348,15 @@ pub fn run(args: &Args) -> CmdResult {
         None => format!(
             "no model for {}: fast and dnn start from the Keplerian guess; orbits in the \
              default ranges\n",
-            args.body.name
+            body.name
         ),
     };
     if args.stress {
-        return run_stress(args, &pool, model, ranges, &model_line);
+        return run_stress(args, body, &pool, model, ranges, &model_line);
     }
     let config = Config {
         cases: Cases {
-            body: args.body.clone(),
+            body: body.clone(),
             ranges,
             revs: args.revs.0.clone(),
             cases_per_rev: args.cases_per_rev.unwrap_or(1000),
@@ -374,7 +375,7 @@ pub fn run(args: &Args) -> CmdResult {
 
     let mut s = format!(
         "body {}  {} cases per N  seed {}  tolerance {} km  threads {}  wall {:.2} s\n",
-        args.body.name,
+        body.name,
         config.cases.cases_per_rev,
         config.cases.seed,
         config.cases.solve.tol_km,
@@ -546,13 +547,14 @@ pub fn stress_paper_text(rows: &[StressRow]) -> String {
 /// the stress rows.
 fn run_stress(
     args: &Args,
+    body: &Body,
     pool: &rayon::ThreadPool,
     model: Option<&crate::learn::igg::GuessModel>,
     ranges: SampleRanges,
     model_line: &str,
 ) -> CmdResult {
     let config = Cases {
-        body: args.body.clone(),
+        body: body.clone(),
         ranges,
         revs: args.revs.0.clone(),
         cases_per_rev: args.cases_per_rev.unwrap_or(stress::DEFAULT_CASES_PER_REV),
@@ -570,7 +572,7 @@ fn run_stress(
     let mut s = format!(
         "body {}  stress cases: transfer angle exactly 180 and 360 deg + N revolutions, normal \
          supplied  {} cases per N and angle  seed {}  tolerance {} km  threads {}  wall {:.2} s\n",
-        args.body.name,
+        body.name,
         config.cases_per_rev,
         config.seed,
         config.solve.tol_km,
@@ -611,6 +613,7 @@ fn run_stress(
 /// `bench --monte-carlo`: the totals table, the break-even counts and, with `--json`, the rows.
 fn run_monte_carlo(
     args: &Args,
+    body: &Body,
     counts: &[usize],
     pool: &rayon::ThreadPool,
     model: Option<&crate::learn::igg::GuessModel>,
@@ -624,7 +627,7 @@ fn run_monte_carlo(
     let start = Instant::now();
     let rows = pool.install(|| {
         let study = Study {
-            body: &args.body,
+            body,
             ranges,
             counts,
             methods,
@@ -637,7 +640,7 @@ fn run_monte_carlo(
     pb.finish_and_clear();
     let mut s = format!(
         "body {}  Monte Carlo: N uniform in 0..={MAX_REVS}, seed {}, {} threads, wall {:.1} s\n",
-        args.body.name,
+        body.name,
         args.seed,
         pool.current_num_threads(),
         start.elapsed().as_secs_f64()

@@ -20,8 +20,9 @@ pub struct Args {
 pub fn run(args: &Args) -> CmdResult {
     let t = &args.transfer;
     let direction = t.direction();
+    let body = t.body.resolve(None)?;
     let set = solve_lambert(
-        t.body.mu_km3_s2,
+        body.mu_km3_s2,
         &t.r0,
         &t.rf,
         t.tof,

@@ -12,6 +12,7 @@ macro_rules! bail_input {
 pub mod batch;
 pub mod bench;
 pub mod bodies;
+pub mod body_args;
 pub mod check;
 pub mod export;
 pub mod forms;

@@ -1,9 +1,11 @@
 //! `j2lambert models`: the model library, each model's metadata and where it was loaded from;
 //! the exit status is 1 when a model file could not be loaded (the others are listed).
 
+use super::body_args::CUSTOM_NAME;
 use super::output::{print_json, print_text};
 use super::{CmdResult, Outcome};
-use crate::learn::library::ModelLibrary;
+use crate::body::Body;
+use crate::learn::library::{ChoiceReason, ModelLibrary};
 use std::path::PathBuf;
 
 /// Where to look for models besides the built-in ones; shared by every command that uses them.
@@ -63,8 +65,27 @@ pub struct Args {
     pub models: ModelArgs,
 }
 
+/// Which model serves each built-in body and a custom one, and why.
+fn serving(lib: &ModelLibrary) -> Vec<(String, Option<(String, ChoiceReason)>)> {
+    let custom = Body::custom(CUSTOM_NAME, 1.0, 1.0, 0.0).expect("valid constants");
+    Body::all_builtin()
+        .into_iter()
+        .chain([custom])
+        .map(|b| {
+            let c = lib.choose(&b).map(|c| (c.entry.name.clone(), c.reason));
+            let name = if b.name == CUSTOM_NAME {
+                "a custom body".to_string()
+            } else {
+                b.name
+            };
+            (name, c)
+        })
+        .collect()
+}
+
 pub fn run(args: &Args) -> CmdResult {
     let lib = args.models.load();
+    let serves = serving(&lib);
     if args.json {
         let entries: Vec<_> = lib
             .entries
@@ -82,7 +103,23 @@ pub fn run(args: &Args) -> CmdResult {
                 })
             })
             .collect();
-        print_json(&serde_json::json!({"models": entries, "problems": lib.problems}))?;
+        let serves: Vec<_> = serves
+            .iter()
+            .map(|(body, c)| {
+                serde_json::json!({
+                    "body": body,
+                    "model": c.as_ref().map(|c| &c.0),
+                    "reason": c.as_ref().map(|c| c.1),
+                    "why": c.as_ref().map_or(
+                        "no model: its legs start from the Keplerian guess".to_string(),
+                        |c| c.1.to_string(),
+                    ),
+                })
+            })
+            .collect();
+        print_json(&serde_json::json!({
+            "models": entries, "serving": serves, "problems": lib.problems,
+        }))?;
         return Ok(outcome(&lib));
     }
     let mut s = format!(
@@ -104,6 +141,13 @@ pub fn run(args: &Args) -> CmdResult {
     }
     if lib.entries.is_empty() {
         s += "(no models found)\n";
+    }
+    s += "\nwhich model serves which body:\n";
+    for (body, c) in &serves {
+        s += &match c {
+            Some((m, why)) => format!("  {body:<14} {m:<9} {why}\n"),
+            None => format!("  {body:<14} none      its legs start from the Keplerian guess\n"),
+        };
     }
     for p in &lib.problems {
         s += &format!("problem: {p}\n");

@@ -32,6 +32,16 @@ pub fn body(s: &str) -> Result<Body, String> {
     Body::builtin(s).map_err(|e| e.to_string())
 }
 
+/// Parses a body to draw samples for: a built-in name, or `any` for the universal sample set
+/// (every sample its own J2, in Jupiter's units; see `learn::ranges::universal_body`).
+pub fn sample_body(s: &str) -> Result<Body, String> {
+    use crate::learn::ranges::{UNIVERSAL, universal_body};
+    if s.trim().eq_ignore_ascii_case(UNIVERSAL) {
+        return Ok(universal_body(0.0));
+    }
+    body(s).map_err(|e| format!("{e}, or {UNIVERSAL} (one network for every body)"))
+}
+
 /// Parses a finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
     let v: f64 = s

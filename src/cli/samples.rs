@@ -63,8 +63,8 @@ impl RangeArgs {
 /// Arguments of `j2lambert samples`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name).
-    #[arg(long, value_parser = parse::body)]
+    /// Central body (built-in name), or `any`: the universal set, J2 drawn per sample.
+    #[arg(long, value_parser = parse::sample_body)]
     pub body: Body,
     /// Number of samples.
     #[arg(long)]

@@ -266,7 +266,7 @@ pub fn run(args: &Args) -> CmdResult {
     let pool = super::thread_pool(args.threads)?;
     let s = setup(args)?;
     let library = args.models.library();
-    let model = library.get(&s.problem.body.name).map(|e| &e.guess);
+    let model = library.guess_for(&s.problem.body);
 
     // Ctrl-C stops the scan between cells; what was solved is still written.
     let cancel = Arc::new(AtomicBool::new(false));

@@ -68,11 +68,12 @@ pub fn run(args: &Args) -> CmdResult {
     } else {
         Default::default()
     };
-    let model = lib.get(&t.body.name).map(|e| &e.guess);
+    let body = t.body.resolve(None)?;
+    let model = lib.guess_for(&body);
     let mut solutions = Vec::new();
     for &branch in &branches {
         let leg = Leg {
-            body: t.body.clone(),
+            body: body.clone(),
             r0: t.r0,
             rf: t.rf,
             tof_s: t.tof,
@@ -93,7 +94,7 @@ pub fn run(args: &Args) -> CmdResult {
     }
     let mut s = format!(
         "body {}  N {}  tof {} s  {}  tolerance {} km\n",
-        t.body.name, args.revs, t.tof, direction, opts.tol_km
+        body.name, args.revs, t.tof, direction, opts.tol_km
     );
     s += &format!(
         "{:<6} {:<6} {:<9} {:<45} {:>12} {:>10} {:>12} {:>10}\n",

@@ -19,8 +19,8 @@ use std::path::PathBuf;
 /// Arguments of `j2lambert train`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name).
-    #[arg(long, value_parser = parse::body)]
+    /// Central body (built-in name), or `any`: the universal set, J2 drawn per sample.
+    #[arg(long, value_parser = parse::sample_body)]
     pub body: Body,
     /// Sample file from `j2lambert samples`; generated when absent.
     #[arg(long)]
@@ -31,9 +31,10 @@ pub struct Args {
     /// Output directory; writes <body>.safetensors and <body>.json.
     #[arg(long, default_value = "models")]
     pub out: PathBuf,
-    /// Sample form: dv2-lin (ours, the default), dv2-rtn, or the paper's dv2-sph.
-    #[arg(long, default_value = "dv2-lin")]
-    pub form: SampleForm,
+    /// Sample form: dv2-lin (ours, the default; dv2-any for --body any), dv2-rtn, or the
+    /// paper's dv2-sph.
+    #[arg(long)]
+    pub form: Option<SampleForm>,
     /// Hidden layers.
     #[arg(long, default_value_t = 4)]
     pub layers: usize,
@@ -93,6 +94,9 @@ pub struct Args {
     pub ranges: RangeArgs,
 }
 
+/// Samples `train --body any` generates when --count is not given.
+pub const UNIVERSAL_COUNT: usize = 1_000_000;
+
 /// Epochs of one training run when --epochs is not given.
 pub const EPOCHS: usize = 200;
 /// Epochs of each run of a --sweep when --epochs is not given.
@@ -124,6 +128,19 @@ pub fn run(args: &Args) -> CmdResult {
                 .bad_input()?,
         )
     };
+    let universal = args.body.name == crate::learn::ranges::UNIVERSAL;
+    let form = args.form.unwrap_or(if universal {
+        SampleForm::Dv2Any
+    } else {
+        SampleForm::Dv2Lin
+    });
+    if form.is_universal() != universal {
+        bail_input!(
+            "--form {form} with --body {}: the universal form dv2-any goes with --body any, and \
+             --body any with it",
+            args.body.name
+        );
+    }
     let pool = super::thread_pool(args.threads)?;
     let t0 = std::time::Instant::now();
     let (samples, ranges, sample_seed, sample_seconds) = match &args.samples {
@@ -141,10 +158,10 @@ pub fn run(args: &Args) -> CmdResult {
         }
         None => {
             let ranges = args.ranges.ranges(&args.body)?;
-            let count = args.count.unwrap_or(if args.body.name == "jupiter" {
-                200_000
-            } else {
-                100_000
+            let count = args.count.unwrap_or(match args.body.name.as_str() {
+                "jupiter" => 200_000,
+                crate::learn::ranges::UNIVERSAL => UNIVERSAL_COUNT,
+                _ => 100_000,
             });
             // A sweep writes no model: keep its temporary sample file out of --out.
             let dir = if spec.is_some() {
@@ -176,9 +193,9 @@ pub fn run(args: &Args) -> CmdResult {
     let recipe = Recipe {
         body: args.body.clone(),
         ranges,
-        form: args.form,
+        form,
         config: MlpConfig {
-            inputs: args.form.inputs(),
+            inputs: form.inputs(),
             outputs: 3,
             hidden_layers: args.layers,
             width: args.width,

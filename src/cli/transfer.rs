@@ -3,15 +3,13 @@
 
 use super::parse;
 use crate::Vector3;
-use crate::body::Body;
 use crate::kepler::Direction;
 
 /// Body, endpoints, time of flight, direction and plane hint of one transfer.
 #[derive(clap::Args, Debug, Clone)]
 pub struct TransferArgs {
-    /// Central body (built-in name).
-    #[arg(long, value_parser = parse::body)]
-    pub body: Body,
+    #[command(flatten)]
+    pub body: super::body_args::BodyArgs,
     /// Departure position x,y,z (km).
     #[arg(long, value_parser = parse::vec3, allow_hyphen_values = true)]
     pub r0: Vector3<f64>,

@@ -1,21 +1,23 @@
-//! `j2lambert validate`: guess quality of a body's model on fresh samples (the paper's Figs. 7
-//! and 8 statistics), for the Keplerian guess and the network-corrected guess.
+//! `j2lambert validate`: guess quality on fresh samples of a body (the paper's Figs. 7 and 8
+//! statistics) for the Keplerian guess, the body's own model and the universal model, each
+//! table apart, then side by side per N on the same samples.
 
+use super::body_args::BodyArgs;
 use super::models::ModelArgs;
 use super::output::{print_json, print_text};
-use super::parse;
-use super::{CliError, CmdResult, Outcome};
-use crate::body::Body;
+use super::samples::RangeArgs;
+use super::{CmdResult, Outcome};
 use crate::dynamics::PropagationOptions;
+use crate::learn::library::LibraryEntry;
+use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::generate_range;
-use crate::learn::validate::{ValidationRow, validate_model};
+use crate::learn::validate::{Comparison, ValidationRow, compare_models, validate_model_for};
 
 /// Arguments of `j2lambert validate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Central body (built-in name).
-    #[arg(long, value_parser = parse::body)]
-    pub body: Body,
+    #[command(flatten)]
+    pub body: BodyArgs,
     /// Number of fresh samples.
     #[arg(long, default_value_t = 1000)]
     pub count: usize,
@@ -31,58 +33,181 @@ pub struct Args {
     /// Print a Markdown table (for models/README.md).
     #[arg(long)]
     pub markdown: bool,
+    /// The sampling box: the body's own model's (or its default box), with these overrides;
+    /// e.g. `--tof-max-periods 21` for N up to 20.
+    #[command(flatten)]
+    pub ranges: RangeArgs,
     #[command(flatten)]
     pub models: ModelArgs,
 }
 
 pub fn run(args: &Args) -> CmdResult {
+    let body = args.body.resolve(None)?;
     let lib = args.models.library();
-    let entry = lib.get(&args.body.name).ok_or_else(|| {
-        CliError::Input(anyhow::anyhow!(
-            "no model for body '{}' (library has: {})",
-            args.body.name,
+    let own = lib
+        .get(&body.name)
+        .filter(|e| !e.guess.is_universal() && e.guess.matches_body(&body));
+    let universal = lib.universal();
+    if own.is_none() && universal.is_none() {
+        bail_input!(
+            "no model serves body '{}': it has no model of its own with its constants and the \
+             library has no universal model (library has: {})",
+            body.name,
             lib.entries
                 .iter()
                 .map(|e| e.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", ")
-        ))
-    })?;
-    let model = &entry.guess;
-    if !model.matches_body(&args.body) {
-        bail_input!(
-            "model {} was trained for different constants than body {}",
-            entry.source,
-            args.body.name
         );
     }
+    let base = own
+        .map(|e| e.guess.ranges.clone())
+        .unwrap_or_else(|| SampleRanges::default_for(&body.name));
+    let ranges = args.ranges.ranges_from(base)?;
     let pool = super::thread_pool(args.threads)?;
     let opts = PropagationOptions::default();
-    let samples = pool
-        .install(|| generate_range(&args.body, &model.ranges, args.seed, 0, args.count, &opts))?;
-    let (rows, failed) = pool.install(|| validate_model(model, &samples, &opts));
+    let samples =
+        pool.install(|| generate_range(&body, &ranges, args.seed, 0, args.count, &opts))?;
+    let entries: Vec<_> = own.into_iter().chain(universal).collect();
+    let chosen = lib.choose(&body);
+    let mut reports = Vec::new();
+    for e in &entries {
+        let (rows, failed) = pool.install(|| validate_model_for(&e.guess, &body, &samples, &opts));
+        reports.push((e, rows, failed));
+    }
+    let models: Vec<_> = entries.iter().map(|e| &e.guess).collect();
+    let (comparison, left_out) = pool.install(|| compare_models(&models, &body, &samples, &opts));
+    let label = |e: &LibraryEntry| {
+        if e.guess.is_universal() {
+            "universal".to_string()
+        } else {
+            format!("{} model", e.name)
+        }
+    };
     if args.json {
         print_json(&serde_json::json!({
-            "body": args.body.name, "model": entry.source.to_string(), "count": args.count,
-            "seed": args.seed, "no_guess": failed, "rows": rows,
+            "body": body, "count": args.count, "seed": args.seed, "ranges": ranges,
+            "serving": chosen.as_ref().map(|c| serde_json::json!({
+                "model": c.entry.name, "reason": c.reason, "why": c.reason.to_string(),
+            })),
+            "models": reports.iter().map(|(e, rows, failed)| serde_json::json!({
+                "name": e.name, "universal": e.guess.is_universal(),
+                "source": e.source.to_string(), "no_guess": failed, "rows": rows,
+            })).collect::<Vec<_>>(),
+            "comparison": {
+                "models": entries.iter().map(|e| e.name.clone()).collect::<Vec<_>>(),
+                "left_out": left_out,
+                "rows": comparison,
+            },
         }))?;
         return Ok(Outcome::Success);
     }
-    let mut s = format!(
-        "{} model ({}), {} fresh samples, seed {}{}\n",
-        args.body.name,
-        entry.source,
-        args.count,
-        args.seed,
-        if failed > 0 {
-            format!(", {failed} whose guess could not be propagated")
-        } else {
-            String::new()
+    let mut s = String::new();
+    for (e, rows, failed) in &reports {
+        s += &format!(
+            "{} ({}) on {} fresh samples of {}, seed {}{}\n",
+            label(e),
+            e.source,
+            args.count,
+            body.name,
+            args.seed,
+            if *failed > 0 {
+                format!(", {failed} whose guess could not be propagated")
+            } else {
+                String::new()
+            }
+        );
+        s += &table(rows, args.markdown);
+        s += "\n";
+    }
+    let names: Vec<String> = entries.iter().map(|e| label(e)).collect();
+    s += &format!(
+        "Compared on the same samples ({left_out} left out){}:\n",
+        match &chosen {
+            Some(c) => format!("; {} is served by {}", body.name, c.reason),
+            None => String::new(),
         }
     );
-    s += &table(&rows, args.markdown);
+    s += &comparison_table(&comparison, &names, args.markdown);
     print_text(&s)?;
     Ok(Outcome::Success)
+}
+
+/// Per N: each guess's median velocity error, its improvement over the Keplerian guess's
+/// median, and the same for the mean over the family-matched samples; m/s.
+pub fn comparison_table(rows: &[Comparison], names: &[String], markdown: bool) -> String {
+    let mut head = vec![
+        "revs".to_string(),
+        "n".into(),
+        "kep dv med".into(),
+        "kep mean m.".into(),
+    ];
+    for n in names {
+        head.push(format!("{n} med"));
+        head.push("x kep".into());
+        head.push(format!("{n} mean m."));
+        head.push("x kep".into());
+    }
+    let ratio = |a: f64, b: f64| {
+        if b > 0.0 {
+            format!("{:.1}", a / b)
+        } else {
+            "-".into()
+        }
+    };
+    let body: Vec<Vec<String>> = rows
+        .iter()
+        .map(|r| {
+            let mut c = vec![
+                r.revs.map_or("all".to_string(), |n| n.to_string()),
+                r.count.to_string(),
+                format!("{:.3}", 1e3 * r.kepler.dv_median_km_s),
+                format!("{:.2}", 1e3 * r.kepler.dv_mean_matched_km_s),
+            ];
+            for m in &r.models {
+                c.push(format!("{:.4}", 1e3 * m.dv_median_km_s));
+                c.push(ratio(r.kepler.dv_median_km_s, m.dv_median_km_s));
+                c.push(format!("{:.3}", 1e3 * m.dv_mean_matched_km_s));
+                c.push(ratio(r.kepler.dv_mean_matched_km_s, m.dv_mean_matched_km_s));
+            }
+            c
+        })
+        .collect();
+    let mut lines = Vec::new();
+    if markdown {
+        lines.push(format!("| {} |", head.join(" | ")));
+        lines.push(format!("|{}", "---|".repeat(head.len())));
+        for r in &body {
+            lines.push(format!("| {} |", r.join(" | ")));
+        }
+    } else {
+        let w: Vec<usize> = (0..head.len())
+            .map(|k| {
+                body.iter()
+                    .map(|r| r[k].len())
+                    .chain([head[k].len()])
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let line = |r: &[String]| {
+            r.iter()
+                .zip(&w)
+                .map(|(c, w)| format!("{c:>w$}"))
+                .collect::<Vec<_>>()
+                .join("  ")
+        };
+        lines.push(line(&head));
+        for r in &body {
+            lines.push(line(r));
+        }
+        lines.push(
+            "velocity errors in m/s; 'x kep': the Keplerian guess's error over the model's; \
+             'mean m.': mean over the family-matched samples"
+                .to_string(),
+        );
+    }
+    lines.join("\n") + "\n"
 }
 
 /// The validation table: per revolution count, velocity error and terminal miss of the

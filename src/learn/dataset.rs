@@ -73,8 +73,19 @@ pub fn build_dataset(
             continue;
         }
         let ctx = context(s);
-        encode_inputs(form, body, &ctx, &mut row);
-        let out = encode_outputs(form, body, &ctx, &s.dv0());
+        // A universal form sees each sample in its own J2 (the set's units are `body`'s).
+        let own;
+        let b = if form.is_universal() {
+            own = Body {
+                j2: s.j2,
+                ..body.clone()
+            };
+            &own
+        } else {
+            body
+        };
+        encode_inputs(form, b, &ctx, &mut row);
+        let out = encode_outputs(form, b, &ctx, &s.dv0());
         if !inputs_finite(&row) || !inputs_finite(&out) {
             d.dropped_nonfinite += 1;
             continue;

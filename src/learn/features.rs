@@ -42,6 +42,14 @@
 //! and L3 (asinh of offset / 100 km), |v_d| / sqrt(mu/R_body), v_d's L1, L2, L3 components over
 //! |v_d|, tof/T (T of [r0, v_d]) and drf in (L1, L2, L3) (asinh of drf_i / 10 km); 14 values.
 //! Outputs: dv0 in (L1, L2, L3), asinh of dv0_i / 10 m/s.
+//!
+//! `dv2-any` (ours) is `dv2-lin` in the body's own units, for one network that serves any
+//! oblate body: lengths in R, velocities in sqrt(mu/R), times in sqrt(R^3/mu). In those units
+//! two-body + J2 motion depends on J2 alone, so the inputs are `dv2-lin`'s with drf compressed
+//! as asinh(drf_i / (1e-4 R)) and the velocities as asinh(v_i / (2e-5 sqrt(mu/R))) (7.1 km and
+//! 0.84 m/s at Jupiter, near `dv2-lin`'s fixed 10 km and 1 m/s), plus J2 itself; 15 values.
+//! Outputs: the residual dv0 - dv_lin in (R, T, N), asinh of its components over the same
+//! velocity scale.
 
 use crate::Vector3;
 use crate::body::Body;
@@ -65,14 +73,18 @@ pub enum SampleForm {
     /// Frame of r0's line and the spin axis, for near-degenerate legs (14 inputs, 3 outputs).
     #[serde(rename = "dv2-line")]
     Dv2Line,
+    /// `dv2-lin` in the body's units plus J2 (15 inputs, 3 outputs): one network for any body.
+    #[serde(rename = "dv2-any")]
+    Dv2Any,
 }
 
 impl SampleForm {
-    pub const ALL: [SampleForm; 4] = [
+    pub const ALL: [SampleForm; 5] = [
         SampleForm::Dv2Sph,
         SampleForm::Dv2Rtn,
         SampleForm::Dv2Lin,
         SampleForm::Dv2Line,
+        SampleForm::Dv2Any,
     ];
 
     pub fn name(self) -> &'static str {
@@ -81,6 +93,7 @@ impl SampleForm {
             SampleForm::Dv2Rtn => "dv2-rtn",
             SampleForm::Dv2Lin => "dv2-lin",
             SampleForm::Dv2Line => "dv2-line",
+            SampleForm::Dv2Any => "dv2-any",
         }
     }
 
@@ -89,7 +102,14 @@ impl SampleForm {
             SampleForm::Dv2Sph => 10,
             SampleForm::Dv2Rtn => 11,
             SampleForm::Dv2Lin | SampleForm::Dv2Line => 14,
+            SampleForm::Dv2Any => 15,
         }
+    }
+
+    /// Whether the form is in the body's own units with J2 as an input, so that one model
+    /// serves every body.
+    pub fn is_universal(self) -> bool {
+        self == SampleForm::Dv2Any
     }
 
     pub const fn outputs(self) -> usize {
@@ -110,7 +130,10 @@ impl std::str::FromStr for SampleForm {
             .into_iter()
             .find(|f| f.name().eq_ignore_ascii_case(s.trim()))
             .ok_or_else(|| {
-                format!("unknown sample form '{s}'; known: dv2-sph, dv2-rtn, dv2-lin, dv2-line")
+                format!(
+                    "unknown sample form '{s}'; known: dv2-sph, dv2-rtn, dv2-lin, dv2-line, \
+                     dv2-any"
+                )
             })
     }
 }
@@ -162,6 +185,17 @@ pub fn linear_correction(body: &Body, ctx: &GuessContext) -> Vector3<f64> {
 const DRF_SCALE_KM: f64 = 10.0;
 /// Scale of the asinh compression of dv0 components in `dv2-rtn`, km/s.
 const DV_SCALE_KM_S: f64 = 1e-3;
+/// Scale of `dv2-any`'s drf compression, in body radii (7.1 km at Jupiter).
+const ANY_DRF_SCALE_R: f64 = 1e-4;
+/// Scale of `dv2-any`'s velocity compression, in sqrt(mu/R) (0.84 m/s at Jupiter).
+const ANY_DV_SCALE_V: f64 = 2e-5;
+
+/// `dv2-any`'s scales for `body`: drf (km) and velocity (km/s).
+fn any_scales(body: &Body) -> (f64, f64) {
+    let vb = (body.mu_km3_s2 / body.radius_km).sqrt();
+    (ANY_DRF_SCALE_R * body.radius_km, ANY_DV_SCALE_V * vb)
+}
+
 /// Largest correction (component or magnitude) an output decodes to, km/s, so an input far
 /// outside the training set cannot make the asinh/log decoding explode. Ten times the training
 /// cut: larger corrections than that were seen to be both rare and sometimes useful (Jupiter's
@@ -216,6 +250,17 @@ pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mu
                 out[11 + k] = (lin.dot(u) / DV_SCALE_KM_S).asinh();
             }
         }
+        SampleForm::Dv2Any => {
+            encode_inputs(SampleForm::Dv2Rtn, body, ctx, &mut out[..11]);
+            let (drf_scale, dv_scale) = any_scales(body);
+            let lin = linear_correction(body, ctx);
+            let frame = rtn(&ctx.r0, &ctx.v_d);
+            for (k, u) in frame.iter().enumerate() {
+                out[7 + k] = (ctx.drf.dot(u) / drf_scale).asinh();
+                out[11 + k] = (lin.dot(u) / dv_scale).asinh();
+            }
+            out[14] = body.j2;
+        }
         SampleForm::Dv2Rtn => {
             let rb = body.radius_km;
             let vb = (body.mu_km3_s2 / rb).sqrt();
@@ -268,6 +313,11 @@ pub fn encode_outputs(
             let residual = dv0 - linear_correction(body, ctx);
             encode_outputs(SampleForm::Dv2Rtn, body, ctx, &residual)
         }
+        SampleForm::Dv2Any => {
+            let residual = dv0 - linear_correction(body, ctx);
+            let (_, dv_scale) = any_scales(body);
+            rtn(&ctx.r0, &ctx.v_d).map(|u| (residual.dot(&u) / dv_scale).asinh())
+        }
         SampleForm::Dv2Sph => {
             let phi = ctx.r0.y.atan2(ctx.r0.x);
             let s = to_spherical(&rotate_z(dv0, phi));
@@ -293,6 +343,13 @@ pub fn decode_outputs(
     match form {
         SampleForm::Dv2Lin => {
             linear_correction(body, ctx) + decode_outputs(SampleForm::Dv2Rtn, body, ctx, out)
+        }
+        SampleForm::Dv2Any => {
+            let (_, dv_scale) = any_scales(body);
+            let limit = (MAX_DV_KM_S / dv_scale).asinh();
+            let c = out.map(|o| o.clamp(-limit, limit).sinh() * dv_scale);
+            let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
+            linear_correction(body, ctx) + r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
         }
         SampleForm::Dv2Sph => {
             let phi = ctx.r0.y.atan2(ctx.r0.x);

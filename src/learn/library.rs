@@ -8,6 +8,8 @@
 use super::LearnError;
 use super::igg::GuessModel;
 use super::model_file::Model;
+use super::ranges::UNIVERSAL;
+use crate::body::Body;
 use std::path::{Path, PathBuf};
 
 include!(concat!(env!("OUT_DIR"), "/builtin_models.rs"));
@@ -139,6 +141,86 @@ impl ModelLibrary {
     pub fn get(&self, body_name: &str) -> Option<&LibraryEntry> {
         let key = body_name.to_ascii_lowercase();
         self.entries.iter().find(|e| e.name == key)
+    }
+
+    /// The universal model (`any`), when the library has one that is universal.
+    pub fn universal(&self) -> Option<&LibraryEntry> {
+        self.get(UNIVERSAL).filter(|e| e.guess.is_universal())
+    }
+
+    /// The model that serves `body`, and why: its own model (same name and constants) unless
+    /// the universal model's metadata lists the body in `preferred_for` (set from `validate`
+    /// measurements); otherwise the universal model; `None` when neither exists.
+    pub fn choose(&self, body: &Body) -> Option<ModelChoice<'_>> {
+        let own = self.get(&body.name).filter(|e| !e.guess.is_universal());
+        let own_fits = own.filter(|e| e.guess.matches_body(body));
+        let universal = self.universal();
+        let preferred = universal.is_some_and(|u| preferred_for(u).iter().any(|n| *n == body.name));
+        let (entry, reason) = match (own_fits, universal) {
+            (Some(_), Some(u)) if preferred => (u, ChoiceReason::MeasuredBetter),
+            (Some(e), _) => (e, ChoiceReason::OwnModel),
+            (None, Some(u)) => (
+                u,
+                match own {
+                    Some(_) => ChoiceReason::OwnModelOtherConstants,
+                    None => ChoiceReason::NoOwnModel,
+                },
+            ),
+            (None, None) => return None,
+        };
+        Some(ModelChoice { entry, reason })
+    }
+
+    /// The guess model for `body` ([`Self::choose`]), for the solvers.
+    pub fn guess_for(&self, body: &Body) -> Option<&GuessModel> {
+        self.choose(body).map(|c| &c.entry.guess)
+    }
+}
+
+/// The bodies a universal model's metadata says it is measured better for than their own.
+fn preferred_for(e: &LibraryEntry) -> Vec<String> {
+    e.guess
+        .model
+        .meta
+        .extra
+        .get("preferred_for")
+        .and_then(|v| serde_json::from_value(v.clone()).ok())
+        .unwrap_or_default()
+}
+
+/// Which model serves a body.
+#[derive(Clone, Debug)]
+pub struct ModelChoice<'a> {
+    pub entry: &'a LibraryEntry,
+    pub reason: ChoiceReason,
+}
+
+/// Why a model serves a body.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ChoiceReason {
+    /// The body's own model, trained for its constants.
+    OwnModel,
+    /// The universal model, measured better for this body than its own (`preferred_for`).
+    MeasuredBetter,
+    /// The universal model: the body's own model has other constants.
+    OwnModelOtherConstants,
+    /// The universal model: the body has no model of its own (a custom body).
+    NoOwnModel,
+}
+
+impl std::fmt::Display for ChoiceReason {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ChoiceReason::OwnModel => "its own model",
+            ChoiceReason::MeasuredBetter => {
+                "the universal model, measured better for it than its own"
+            }
+            ChoiceReason::OwnModelOtherConstants => {
+                "the universal model: its own model was trained for other constants"
+            }
+            ChoiceReason::NoOwnModel => "the universal model: it has no model of its own",
+        })
     }
 }
 

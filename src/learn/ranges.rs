@@ -22,7 +22,26 @@ pub struct SampleRanges {
     /// Time-of-flight bounds, in periods of the initial orbit.
     pub tof_min_periods: f64,
     pub tof_max_periods: f64,
+    /// J2 bounds of a universal box, whose every sample draws its own J2 (the box is then in
+    /// the body's units, see [`UNIVERSAL`]); `None` for one body's box.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub j2: Option<[f64; 2]>,
 }
+
+/// The name a universal sample set and model go by (`--body any`).
+pub const UNIVERSAL: &str = "any";
+
+/// The body a universal sample is drawn and propagated for: Jupiter's mu and R (as units
+/// only: in the body's units every scale gives the same samples) with the sample's own J2.
+pub fn universal_body(j2: f64) -> crate::body::Body {
+    crate::body::Body {
+        name: UNIVERSAL.to_string(),
+        j2,
+        ..crate::body::Body::builtin("jupiter").expect("jupiter is built in")
+    }
+}
+
+use crate::body::MAX_J2;
 
 /// Errors in a user-given range.
 #[derive(Debug, thiserror::Error, PartialEq)]
@@ -36,6 +55,9 @@ pub struct RangeError {
 impl SampleRanges {
     /// The default box for a built-in body name (unknown names get Jupiter's shape of box).
     pub fn default_for(body_name: &str) -> SampleRanges {
+        if body_name == UNIVERSAL {
+            return Self::universal();
+        }
         let (lo, hi) = match body_name {
             "jupiter" => (5.0, 30.0),
             "earth" => (1.05, 12.0),
@@ -53,6 +75,23 @@ impl SampleRanges {
             inc_max_rad: std::f64::consts::PI,
             tof_min_periods: 0.0,
             tof_max_periods: 10.0,
+            j2: None,
+        }
+    }
+
+    /// The universal box: every built-in body's box (rp from Earth's 1.05 R to Jupiter's 30 R,
+    /// ra up to 30 R), J2 from 0 to 0.02 (the six bodies have 1.1e-3 to 1.6e-2), and tof up to
+    /// 21 periods, so that N runs from 0 to 20.
+    pub fn universal() -> SampleRanges {
+        SampleRanges {
+            rp_min_r: 1.05,
+            rp_max_r: 30.0,
+            ra_max_r: 30.0,
+            inc_min_rad: 0.0,
+            inc_max_rad: std::f64::consts::PI,
+            tof_min_periods: 0.0,
+            tof_max_periods: 21.0,
+            j2: Some([0.0, 0.02]),
         }
     }
 
@@ -104,6 +143,14 @@ impl SampleRanges {
         }
         if self.inc_max_rad < self.inc_min_rad {
             return err("inc_max_rad", self.inc_max_rad, "must be >= inc_min_rad");
+        }
+        if let Some([lo, hi]) = self.j2 {
+            if !(lo.is_finite() && lo >= 0.0) {
+                return err("j2_min", lo, "must be finite and >= 0");
+            }
+            if !(hi.is_finite() && hi >= lo && hi <= MAX_J2) {
+                return err("j2_max", hi, "must be finite, >= j2_min and <= 0.05");
+            }
         }
         if self.tof_min_periods < 0.0 || self.tof_max_periods <= self.tof_min_periods {
             return err(

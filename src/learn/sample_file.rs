@@ -1,5 +1,7 @@
 //! Sample files: a compact binary form (default) or CSV with a header (when the path ends in
-//! `.csv`). Both hold the same 24 columns per sample, in [`COLUMNS`] order.
+//! `.csv`). Both hold the same 24 columns per sample, in [`COLUMNS`] order. Column `j2` was
+//! `reserved0` (always 0) before universal sample sets; in a one-body file it is read as the
+//! header body's J2 whatever it holds, so older files read the same.
 //!
 //! Binary layout: the 8 bytes `J2LSAMP1`, a little-endian u32 length, that many bytes of JSON
 //! header ([`SampleHeader`]), then rows of 24 little-endian f64. Files are written safely
@@ -41,7 +43,7 @@ pub const COLUMNS: [&str; 24] = [
     "revs",
     "branch",
     "period_s",
-    "reserved0",
+    "j2",
     "reserved1",
 ];
 
@@ -91,6 +93,7 @@ fn to_row(s: &Sample) -> [f64; 24] {
     row[19] = s.revs as f64;
     row[20] = branch_code(s.branch);
     row[21] = s.period_s;
+    row[22] = s.j2;
     row
 }
 
@@ -119,6 +122,7 @@ fn from_row(row: &[f64]) -> Result<Sample, String> {
         revs: row[19] as u32,
         branch,
         period_s: row[21],
+        j2: row[22],
     })
 }
 
@@ -232,7 +236,9 @@ pub fn read_samples(path: &Path) -> Result<(SampleHeader, Vec<Sample>), SampleFi
             .next()
             .ok_or_else(|| fmt("no column line".into()))?
             .map_err(io)?;
-        if cols.split(',').collect::<Vec<_>>() != COLUMNS {
+        let old = COLUMNS.map(|c| if c == "j2" { "reserved0" } else { c });
+        let got = cols.split(',').collect::<Vec<_>>();
+        if got != COLUMNS && got != old {
             return Err(fmt(format!(
                 "line 2: columns are not {}",
                 COLUMNS.join(",")
@@ -255,6 +261,7 @@ pub fn read_samples(path: &Path) -> Result<(SampleHeader, Vec<Sample>), SampleFi
             }
             samples.push(from_row(&row).map_err(|e| fmt(format!("line {}: {e}", n + 3)))?);
         }
+        one_body_j2(&header, &mut samples);
         return Ok((header, samples));
     }
     let mut magic = [0u8; 8];
@@ -290,5 +297,15 @@ pub fn read_samples(path: &Path) -> Result<(SampleHeader, Vec<Sample>), SampleFi
         }
         samples.push(from_row(&row).map_err(|e| fmt(format!("sample {n}: {e}")))?);
     }
+    one_body_j2(&header, &mut samples);
     Ok((header, samples))
+}
+
+/// A one-body file's samples have its body's J2 (older files hold 0 in that column).
+fn one_body_j2(header: &SampleHeader, samples: &mut [Sample]) {
+    if header.ranges.j2.is_none() {
+        for s in samples {
+            s.j2 = header.body.j2;
+        }
+    }
 }

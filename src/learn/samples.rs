@@ -11,7 +11,7 @@
 //! is identical for any thread count. A draw whose Lambert step fails (it can, e.g. when the
 //! transfer angle is within 1e-6 rad of 0 or 180 deg) is redrawn from the same stream.
 
-use super::ranges::SampleRanges;
+use super::ranges::{SampleRanges, universal_body};
 use crate::Vector3;
 use crate::body::Body;
 use crate::dynamics::{PropagationError, PropagationOptions, State, propagate};
@@ -40,6 +40,9 @@ pub struct Sample {
     pub r_fd: Vector3<f64>,
     /// Keplerian period of the drawn orbit, s.
     pub period_s: f64,
+    /// J2 of the dynamics the sample was drawn in: the body's, or in a universal set
+    /// ([`SampleRanges::j2`]) the sample's own.
+    pub j2: f64,
 }
 
 impl Sample {
@@ -187,11 +190,13 @@ pub fn sample_from_state(
         branch: best.branch,
         r_fd: guess.state.r,
         period_s,
+        j2: body.j2,
     })
 }
 
 /// Sample number `index` of the run seeded with `seed`, with tof drawn uniformly in
-/// (tof_lo, tof_hi) periods of the drawn orbit.
+/// (tof_lo, tof_hi) periods of the drawn orbit. With a universal box (`ranges.j2` set) the
+/// sample draws its J2 first and `body` is not used.
 pub fn sample_at(
     body: &Body,
     ranges: &SampleRanges,
@@ -204,6 +209,16 @@ pub fn sample_at(
     let mut rng = Rng::stream(seed, index);
     let mut last = String::new();
     for _ in 0..MAX_REDRAWS {
+        // A universal set draws each sample's J2 (and is in the body's units: see
+        // `universal_body`).
+        let drawn;
+        let body = match ranges.j2 {
+            Some([lo, hi]) => {
+                drawn = universal_body(rng.range(lo, hi));
+                &drawn
+            }
+            None => body,
+        };
         let (s0, period) = draw_orbit(body, ranges, &mut rng);
         let u = rng.open01();
         let tof = (tof_periods.0 + (tof_periods.1 - tof_periods.0) * u) * period;

@@ -107,8 +107,12 @@ fn sph_error(truth: &Vector3<f64>, pred: &Vector3<f64>) -> [f64; 3] {
 /// prior velocity ([`prior_velocity`]: v_d, or near r0's line v_d moved into the first-order J2
 /// plane), or the prior itself when the network gives no usable correction. A prior whose
 /// propagation fails (its orbit dips into the body) gives way to v_d, as in the solvers' start.
-pub fn network_guess(model: &GuessModel, s: &Sample, opts: &PropagationOptions) -> Vector3<f64> {
-    let body = &model.body;
+pub fn network_guess(
+    model: &GuessModel,
+    body: &Body,
+    s: &Sample,
+    opts: &PropagationOptions,
+) -> Vector3<f64> {
     let direction = direction_of(&State::new(s.r0, s.v0));
     let prior = prior_velocity(
         body,
@@ -129,7 +133,10 @@ pub fn network_guess(model: &GuessModel, s: &Sample, opts: &PropagationOptions) 
         ),
         None => (s.v_d, context(s)),
     };
-    prior + model.correction(&ctx).unwrap_or_else(Vector3::zeros)
+    prior
+        + model
+            .correction_for(body, &ctx)
+            .unwrap_or_else(Vector3::zeros)
 }
 
 fn evaluate(
@@ -138,7 +145,7 @@ fn evaluate(
     s: &Sample,
     opts: &PropagationOptions,
 ) -> Option<Case> {
-    let v_g = network_guess(model, s, opts);
+    let v_g = network_guess(model, body, s, opts);
     let end = propagate(body, &State::new(s.r0, v_g), s.tof_s, opts).ok()?;
     Some(Case {
         revs: s.revs,
@@ -193,12 +200,31 @@ pub fn validate_model(
     samples: &[Sample],
     opts: &PropagationOptions,
 ) -> (Vec<ValidationRow>, usize) {
+    validate_model_for(model, &model.body, samples, opts)
+}
+
+fn cases_of(
+    model: &GuessModel,
+    body: &Body,
+    samples: &[Sample],
+    opts: &PropagationOptions,
+) -> Vec<Option<Case>> {
     use rayon::prelude::*;
-    let body = &model.body;
-    let cases: Vec<Option<Case>> = samples
+    samples
         .par_iter()
         .map(|s| evaluate(body, model, s, opts))
-        .collect();
+        .collect()
+}
+
+/// [`validate_model`] on samples of `body` (a universal model's leg body; for one body's model,
+/// its own).
+pub fn validate_model_for(
+    model: &GuessModel,
+    body: &Body,
+    samples: &[Sample],
+    opts: &PropagationOptions,
+) -> (Vec<ValidationRow>, usize) {
+    let cases = cases_of(model, body, samples, opts);
     let failed = cases.iter().filter(|c| c.is_none()).count();
     let cases: Vec<Case> = cases.into_iter().flatten().collect();
     let all: Vec<&Case> = cases.iter().collect();
@@ -211,6 +237,104 @@ pub fn validate_model(
             rows.push(row(Some(n), false, &group));
         }
     }
+    (rows, failed)
+}
+
+/// One guess's accuracy over a group of samples, for [`compare_models`].
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct GuessSummary {
+    /// Median |v0_true - v_guess| over the group, km/s.
+    pub dv_median_km_s: f64,
+    /// Mean |v0_true - v_guess| over the group's family-matched samples, km/s.
+    pub dv_mean_matched_km_s: f64,
+    /// Median terminal miss of the guess under J2, km.
+    pub miss_median_km: f64,
+}
+
+impl GuessSummary {
+    fn of(all: &[(bool, f64, f64)]) -> GuessSummary {
+        let dv: Vec<f64> = all.iter().map(|c| c.1).collect();
+        let matched: Vec<f64> = all.iter().filter(|c| c.0).map(|c| c.1).collect();
+        let miss: Vec<f64> = all.iter().map(|c| c.2).collect();
+        GuessSummary {
+            dv_median_km_s: Stats::of(&dv).median,
+            dv_mean_matched_km_s: Stats::of(&matched).mean,
+            miss_median_km: Stats::of(&miss).median,
+        }
+    }
+}
+
+/// The Keplerian guess and each model on the same samples: one group over every revolution
+/// count (`revs: None`), then one per N.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Comparison {
+    pub revs: Option<u32>,
+    /// Samples in the group every model could evaluate.
+    pub count: usize,
+    pub matched: usize,
+    pub kepler: GuessSummary,
+    /// In the order of the models given.
+    pub models: Vec<GuessSummary>,
+}
+
+/// Compares `models` (each evaluated for `body`, as [`validate_model_for`]) with the Keplerian
+/// guess on `samples`. A sample any model could not evaluate is left out for all, so every
+/// column is over the same samples; their number is the second return value.
+pub fn compare_models(
+    models: &[&GuessModel],
+    body: &Body,
+    samples: &[Sample],
+    opts: &PropagationOptions,
+) -> (Vec<Comparison>, usize) {
+    let per_model: Vec<Vec<Option<Case>>> = models
+        .iter()
+        .map(|m| cases_of(m, body, samples, opts))
+        .collect();
+    let usable: Vec<usize> = (0..samples.len())
+        .filter(|&i| per_model.iter().all(|c| c[i].is_some()))
+        .collect();
+    let failed = samples.len() - usable.len();
+    let case = |m: usize, i: usize| per_model[m][i].as_ref().expect("usable");
+    let group = |revs: Option<u32>| -> Option<Comparison> {
+        let idx: Vec<usize> = usable
+            .iter()
+            .copied()
+            .filter(|&i| revs.is_none_or(|n| samples[i].revs == n))
+            .collect();
+        if models.is_empty() || idx.is_empty() {
+            return None;
+        }
+        let kep: Vec<(bool, f64, f64)> = idx
+            .iter()
+            .map(|&i| {
+                let c = case(0, i);
+                (c.matched, c.dv_kepler.norm(), c.miss_kepler)
+            })
+            .collect();
+        Some(Comparison {
+            revs,
+            count: idx.len(),
+            matched: kep.iter().filter(|c| c.0).count(),
+            kepler: GuessSummary::of(&kep),
+            models: (0..models.len())
+                .map(|m| {
+                    let net: Vec<(bool, f64, f64)> = idx
+                        .iter()
+                        .map(|&i| {
+                            let c = case(m, i);
+                            (c.matched, c.dv_net.norm(), c.miss_net)
+                        })
+                        .collect();
+                    GuessSummary::of(&net)
+                })
+                .collect(),
+        })
+    };
+    let max_rev = usable.iter().map(|&i| samples[i].revs).max().unwrap_or(0);
+    let rows = std::iter::once(None)
+        .chain((0..=max_rev).map(Some))
+        .filter_map(group)
+        .collect();
     (rows, failed)
 }
 

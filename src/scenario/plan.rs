@@ -55,9 +55,6 @@ pub const PROPAGATION_TOLERANCE_RANGE: (f64, f64) = (1e-15, 1e-6);
 /// Most `solver.max_iterations`: a cap far above any method's own (sn 2000, hl 10000) that
 /// still ends a leg that does not converge in minutes.
 pub const MAX_ITERATIONS_LIMIT: usize = 1_000_000;
-/// Largest J2 of a custom body: that of all its mass on the rim of its equator, the most
-/// oblate distribution within the reference radius.
-pub const MAX_J2: f64 = 0.5;
 /// Largest |epoch|, s (about 317 years): up to it the rounding of a moon's phase (rate times
 /// epoch) moves it by a few cm at most (Io: 2e-5 km), and by more and more beyond.
 pub const MAX_EPOCH_S: f64 = 1e10;
@@ -193,16 +190,6 @@ impl Scenario {
             };
             Issue::top(&field, e.to_string())
         })?;
-        if body.j2 > MAX_J2 {
-            return Err(Issue::top(
-                "body.j2",
-                format!(
-                    "must be at most {MAX_J2} (all the mass on the equator's rim, the most oblate \
-                     body within its radius), got {}",
-                    body.j2
-                ),
-            ));
-        }
         Ok(body)
     }
 

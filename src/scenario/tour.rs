@@ -131,7 +131,7 @@ pub fn solve_leg(
         .variants
         .iter()
         .map(|leg| {
-            let model = library.get(&leg.body.name).map(|e| &e.guess);
+            let model = library.guess_for(&leg.body);
             let solution = solve_with_model(leg, method, opts, model);
             // A flyby end has no burn of its own (the flyby's is the pair's).
             let (dep, arr) = match &solution {

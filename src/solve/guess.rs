@@ -25,7 +25,7 @@ pub fn usable_model<'m>(leg: &Leg, model: Option<&'m GuessModel>) -> Result<&'m 
             body: leg.body.name.clone(),
         });
     };
-    if !model.matches_body(&leg.body) {
+    if !model.serves(&leg.body) {
         return Err(Note::NetworkForOtherBody {
             model: model.body.name.clone(),
             body: leg.body.name.clone(),
@@ -85,12 +85,22 @@ pub fn corrected_start(
         tof_s: leg.tof_s,
     };
     let mut note = None;
-    if !model.in_training_range(&leg.r0, &v_d, leg.tof_s) {
+    if let Some(miss) = model.outside_range(&leg.body, &leg.r0, &v_d, leg.tof_s) {
+        // The universal model is not trusted outside its box: a body of another J2 or orbit
+        // size gets the Keplerian guess. One body's model still guesses, with a warning.
+        if model.is_universal() {
+            return Start {
+                v0: v_d,
+                note: Some(Note::OutsideUniversal {
+                    why: miss.to_string(),
+                }),
+            };
+        }
         note = Some(Note::OutsideTraining {
             model: model.body.name.clone(),
         });
     }
-    match model.correction(&ctx) {
+    match model.correction_for(&leg.body, &ctx) {
         Some(dv) => Start { v0: v_d + dv, note },
         None => Start {
             v0: v_d,

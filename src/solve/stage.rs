@@ -363,6 +363,9 @@ pub enum Note {
     NetworkForOtherBody { model: String, body: String },
     /// The leg lies outside the model's training ranges.
     OutsideTraining { model: String },
+    /// The leg lies outside the universal model's training box (`why` names the quantity,
+    /// its value and the range), so the solve started from the Keplerian guess.
+    OutsideUniversal { why: String },
     /// The network's output was not usable.
     NoUsableGuess,
 }
@@ -383,6 +386,11 @@ impl fmt::Display for Note {
                 f,
                 "the leg lies outside the {model} network's training ranges: its guess may be \
                  poor"
+            ),
+            Note::OutsideUniversal { why } => write!(
+                f,
+                "the leg lies outside the universal network's training box ({why}): started \
+                 from the Keplerian guess"
             ),
             Note::NoUsableGuess => {
                 f.write_str("the network gave no usable guess: started from the Keplerian guess")

@@ -331,7 +331,8 @@ fn body_rows(library: &ModelLibrary) -> Vec<(Body, Option<usize>)> {
         })
         .collect();
     for (k, e) in library.entries.iter().enumerate() {
-        if !rows.iter().any(|(b, _)| b.name == e.name) {
+        // The universal model is not a body: it serves custom ones.
+        if !e.guess.is_universal() && !rows.iter().any(|(b, _)| b.name == e.name) {
             let mut b = e.guess.body.clone();
             b.name = e.name.clone();
             rows.push((b, Some(k)));

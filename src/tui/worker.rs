@@ -278,10 +278,7 @@ pub fn run_job(
             false
         }
         Job::Bench { config } => {
-            let model = library
-                .get(&config.cases.body.name)
-                .map(|e| &e.guess)
-                .filter(|g| g.matches_body(&config.cases.body));
+            let model = library.guess_for(&config.cases.body);
             for (k, &n) in config.cases.revs.iter().enumerate() {
                 if stopped() {
                     return true;
@@ -329,7 +326,7 @@ fn run_scan(
             return false;
         }
     };
-    let model = library.get(&problem.body.name).map(|e| &e.guess);
+    let model = library.guess_for(&problem.body);
     let total = grid.cells();
     let (tx, rx) = channel::<Cell>();
     let tx = std::sync::Mutex::new(tx);
@@ -370,9 +367,9 @@ fn run_scan(
 /// every method, in the model's sample ranges (or the body's default box).
 pub fn bench_config(body: &Body, library: &ModelLibrary, cases_per_rev: usize) -> bench::Config {
     let ranges = library
-        .get(&body.name)
-        .filter(|e| e.guess.matches_body(body))
-        .map(|e| e.guess.ranges.clone())
+        .guess_for(body)
+        .filter(|g| !g.is_universal())
+        .map(|g| g.ranges.clone())
         .unwrap_or_else(|| SampleRanges::default_for(&body.name));
     bench::Config {
         cases: bench::Cases {

@@ -17,9 +17,12 @@ pub const MAX_POSITION_KM: f64 = 1e12;
 /// Largest time of flight accepted, s (about 30,000 years), for the same reason.
 pub const MAX_TOF_S: f64 = 1e12;
 /// The keys a batch line may have.
-pub const FIELDS: [&str; 10] = [
+pub const FIELDS: [&str; 13] = [
     "id",
     "body",
+    "mu",
+    "radius",
+    "j2",
     "r0",
     "rf",
     "tof",
@@ -205,6 +208,60 @@ pub fn parse_line(line: &[u8]) -> Result<Case, (Value, String)> {
     parse_case(text)
 }
 
+/// The line's body: `"body"` a built-in name, or `"mu"`, `"radius"` and `"j2"` together for a
+/// custom body (named by `"body"` when given, which must then not be a built-in name).
+fn line_body(obj: &Map<String, Value>) -> Result<Body, String> {
+    let name = match obj.get("body").filter(|v| !v.is_null()) {
+        Some(v) => Some(
+            v.as_str()
+                .ok_or_else(|| format!("field body: must be a string, got {}", shown_value(v)))?,
+        ),
+        None => None,
+    };
+    let given: Vec<&str> = ["mu", "radius", "j2"]
+        .into_iter()
+        .filter(|k| obj.get(*k).is_some_and(|v| !v.is_null()))
+        .collect();
+    if given.is_empty() {
+        let Some(n) = name else {
+            return Err(
+                "field body: missing (a built-in name, or give mu, radius and j2 for \
+                        a custom body)"
+                    .into(),
+            );
+        };
+        return Body::builtin(n).map_err(|e| format!("field body: {}", shown(&e.to_string())));
+    }
+    if let Some(missing) = ["mu", "radius", "j2"]
+        .into_iter()
+        .find(|k| !given.contains(k))
+    {
+        return Err(format!(
+            "field {missing}: missing (a custom body needs mu, radius and j2; the line has {})",
+            given.join(", ")
+        ));
+    }
+    if let Some(n) = name
+        && Body::builtin(n).is_ok()
+    {
+        return Err(format!(
+            "field body: '{}' is a built-in body; a line with mu, radius and j2 defines its own \
+             body, so give it another name or leave body out",
+            shown(n)
+        ));
+    }
+    let mu = number("mu", field(obj, "mu")?)?;
+    let radius = number("radius", field(obj, "radius")?)?;
+    let j2 = number("j2", field(obj, "j2")?)?;
+    let name = name.unwrap_or(crate::cli::body_args::CUSTOM_NAME);
+    Body::custom(name, mu, radius, j2).map_err(|e| match e {
+        crate::body::BodyError::Invalid {
+            field, what, value, ..
+        } => format!("field {field}: must be {what}, got {value}"),
+        e => e.to_string(),
+    })
+}
+
 fn parse_case(text: &str) -> Result<Case, (Value, String)> {
     if text.trim().is_empty() {
         return Err((Value::Null, "empty line (no case)".into()));
@@ -213,19 +270,7 @@ fn parse_case(text: &str) -> Result<Case, (Value, String)> {
     let obj = &obj;
     let id = obj.get("id").cloned().unwrap_or(Value::Null);
     let fail = |e: String| (id.clone(), e);
-    let body_name = field(obj, "body").map_err(fail)?;
-    let body = body_name
-        .as_str()
-        .ok_or_else(|| {
-            format!(
-                "field body: must be a string, got {}",
-                shown_value(body_name)
-            )
-        })
-        .and_then(|n| {
-            Body::builtin(n).map_err(|e| format!("field body: {}", shown(&e.to_string())))
-        })
-        .map_err(fail)?;
+    let body = line_body(obj).map_err(fail)?;
     let r0 = field(obj, "r0").and_then(|v| vec3("r0", v)).map_err(fail)?;
     let rf = field(obj, "rf").and_then(|v| vec3("rf", v)).map_err(fail)?;
     let tof_s = field(obj, "tof")
