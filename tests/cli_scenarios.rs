@@ -150,6 +150,11 @@ fn run_solves_the_good_legs_writes_json_and_csv_and_fails_for_the_bad_ones() {
     assert_eq!(j["legs"][0]["variants"][0]["converged"], true);
     assert_eq!(j["issues"].as_array().unwrap().len(), 2);
     assert_eq!(j["issues"][0]["line"], 14);
+    // Legs numbered from 1, as the table and the CSV number them: "good" is leg 1, the two
+    // bad ones 2 and 3.
+    assert_eq!(j["legs"][0]["leg"], 1);
+    assert_eq!(j["issues"][0]["leg"], 2, "{}", j["issues"]);
+    assert_eq!(j["issues"][1]["leg"], 3, "{}", j["issues"]);
     let c = std::fs::read_to_string(&csv).unwrap();
     assert!(c.starts_with("leg,name,method,revs,branch,best,status,converged,depart_utc"));
     assert_eq!(c.lines().count(), 2);
@@ -287,4 +292,99 @@ fn check_refuses_what_run_would_fail_on_and_run_fails_the_same_way() {
             text(&out)
         );
     }
+}
+
+/// The tour the scenario and TUI tests share: three legs, flybys after legs 1 and 2.
+const FLYBY_TOUR: &str = include_str!("data/flyby-tour.toml");
+
+#[test]
+fn run_json_numbers_legs_and_flybys_from_one() {
+    let home = tempfile::tempdir().unwrap();
+    let path = home.path().join("tour.toml");
+    std::fs::write(&path, FLYBY_TOUR).unwrap();
+    let json = home.path().join("out.json");
+    let out = j2l(
+        home.path(),
+        &[
+            "run",
+            path.to_str().unwrap(),
+            "--method",
+            "sn",
+            "--json",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    let legs: Vec<u64> = j["legs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l["leg"].as_u64().unwrap())
+        .collect();
+    assert_eq!(legs, [1, 2, 3]);
+    let flybys = j["totals"][0]["flybys"].as_array().unwrap();
+    let after: Vec<u64> = flybys
+        .iter()
+        .map(|f| f["after_leg"].as_u64().unwrap())
+        .collect();
+    assert_eq!(after, [1, 2], "the flybys end legs 1 and 2");
+    // The same numbers as the text table's "after" column.
+    let t = text(&out);
+    for (k, f) in flybys.iter().enumerate() {
+        let moon = f["moon"].as_str().unwrap();
+        assert!(
+            t.lines()
+                .any(|l| l.starts_with(&format!("{:<5} {moon}", after[k]))),
+            "{t}"
+        );
+    }
+}
+
+/// The leg names of the TUI fixture, one of them 38 characters long.
+const JOVIAN_LEGS: &str = include_str!("data/jovian-legs.toml");
+
+#[test]
+fn run_table_shows_whole_leg_names_when_the_terminal_is_wide_enough() {
+    let home = tempfile::tempdir().unwrap();
+    let path = home.path().join("legs.toml");
+    std::fs::write(&path, JOVIAN_LEGS).unwrap();
+    let long = "Io to Callisto, every revolution count";
+    let run_at = |columns: &str| {
+        let out = Command::new(env!("CARGO_BIN_EXE_j2lambert"))
+            .args(["run", path.to_str().unwrap(), "--method", "sn"])
+            .env("J2LAMBERT_HOME", home.path())
+            .env("COLUMNS", columns)
+            .output()
+            .expect("binary runs");
+        // 1: leg 4 (10 revolutions) has no converged sn solution; the table is printed.
+        assert!(matches!(out.status.code(), Some(0 | 1)), "{}", text(&out));
+        String::from_utf8_lossy(&out.stdout).to_string()
+    };
+    // Wide: the whole name in the dates and in every row of the table, the columns aligned.
+    let wide = run_at("200");
+    let rows: Vec<&str> = wide.lines().filter(|l| l.starts_with("3   ")).collect();
+    assert!(rows.len() >= 2, "{wide}");
+    for r in &rows {
+        assert!(r.contains(long), "{r}");
+        assert!(!r.contains('…'), "{r}");
+    }
+    let header = wide.lines().find(|l| l.starts_with("leg name")).unwrap();
+    let row = wide
+        .lines()
+        .skip_while(|l| !l.starts_with("leg name"))
+        .find(|l| l.starts_with("1   Ganymede"))
+        .unwrap();
+    assert_eq!(header.find("method"), row.find("sn "), "{header}\n{row}");
+    assert_eq!(header.find("method"), Some(4 + long.len() + 1));
+    // 80 columns (the fallback without a terminal): cut, with an ellipsis, to the old width.
+    let narrow = run_at("80");
+    assert!(!narrow.contains(long), "{narrow}");
+    let cut = "Io to Callisto, every revolution …";
+    assert_eq!(cut.chars().count(), 34);
+    assert!(narrow.contains(cut), "{narrow}");
+    // Unreadable COLUMNS: the same as no terminal.
+    assert_eq!(run_at("wide").lines().count(), narrow.lines().count());
+    assert!(run_at("wide").contains(cut));
 }

@@ -22,6 +22,34 @@ pub fn print_text(text: &str) -> anyhow::Result<()> {
     }
 }
 
+/// The width text output may use: the terminal's when stdout is one, else `COLUMNS` when set
+/// to a number, else 80.
+pub fn text_width() -> usize {
+    use std::io::IsTerminal;
+    if std::io::stdout().is_terminal()
+        && let Ok((w, _)) = crossterm::terminal::size()
+        && w > 0
+    {
+        return w as usize;
+    }
+    std::env::var("COLUMNS")
+        .ok()
+        .and_then(|c| c.trim().parse::<usize>().ok())
+        .filter(|&w| w > 0)
+        .unwrap_or(80)
+}
+
+/// `s` cut to `n` characters, its last one an ellipsis when it was longer.
+pub fn ellipsis(s: &str, n: usize) -> String {
+    if s.chars().count() <= n {
+        s.to_string()
+    } else {
+        let mut out: String = s.chars().take(n.saturating_sub(1)).collect();
+        out.push('…');
+        out
+    }
+}
+
 /// `[x, y, z]` with a fixed number of decimals, for human-readable tables.
 pub fn fmt_vec(v: &Vector3<f64>, decimals: usize) -> String {
     format!("[{:.d$}, {:.d$}, {:.d$}]", v.x, v.y, v.z, d = decimals)

@@ -82,8 +82,9 @@ pub fn run(args: &Args) -> CmdResult {
             ""
         }
     );
-    s += &dates(&plan);
-    s += &table(&results);
+    let name_w = name_width(&plan, &results, super::output::text_width());
+    s += &dates(&plan, name_w);
+    s += &table(&results, name_w);
     for t in &totals {
         s += &tour_text(t);
     }
@@ -131,9 +132,30 @@ fn opt(x: Option<f64>, prec: usize) -> String {
     x.map_or_else(|| "-".into(), |v| format!("{v:.prec$}"))
 }
 
-fn table(results: &[LegResult]) -> String {
+/// Width of the leg table's columns other than the name, separators included.
+const TABLE_WIDTH_BUT_NAME: usize = 87;
+
+/// The narrowest the name column gets: names are cut to it when the terminal is too narrow
+/// for the table at all (it is wider than 80 columns already).
+const MIN_NAME_W: usize = 34;
+
+/// The width of the name column on a `width`-column terminal: the longest leg name when the
+/// table fits with it, else what fits, but never under [`MIN_NAME_W`].
+fn name_width(plan: &Plan, results: &[LegResult], width: usize) -> usize {
+    let longest = results
+        .iter()
+        .map(|r| r.name.chars().count())
+        .chain(plan.legs.iter().flatten().map(|p| p.name.chars().count()))
+        .max()
+        .unwrap_or(0);
+    longest
+        .min(width.saturating_sub(TABLE_WIDTH_BUT_NAME))
+        .max(MIN_NAME_W)
+}
+
+fn table(results: &[LegResult], name_w: usize) -> String {
     let mut s = format!(
-        "{:<3} {:<34} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10} {:>5} {:>5} {:>9}\n",
+        "{:<3} {:<name_w$} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10} {:>5} {:>5} {:>9}\n",
         "leg",
         "name",
         "method",
@@ -156,11 +178,11 @@ fn table(results: &[LegResult]) -> String {
             } else {
                 ""
             };
-            let name: String = r.name.chars().take(34).collect();
+            let name = super::output::ellipsis(&r.name, name_w);
             match &v.solution {
                 Ok(sol) => {
                     s += &format!(
-                        "{:<3} {:<34} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10.2e} {:>5} {:>5} {:>9.3}\n",
+                        "{:<3} {:<name_w$} {:<6} {:>3} {:<6} {:<4} {:>8} {:>8} {:>8} {:>10.2e} {:>5} {:>5} {:>9.3}\n",
                         r.index + 1,
                         name,
                         r.method.to_string(),
@@ -183,7 +205,7 @@ fn table(results: &[LegResult]) -> String {
                 }
                 Err(e) => {
                     s += &format!(
-                        "{:<3} {:<34} {:<6} {:>3} {:<6} error: {e}\n",
+                        "{:<3} {:<name_w$} {:<6} {:>3} {:<6} error: {e}\n",
                         r.index + 1,
                         name,
                         r.method.to_string(),
@@ -202,12 +224,12 @@ fn table(results: &[LegResult]) -> String {
 }
 
 /// Each planned leg's departure and arrival dates.
-fn dates(plan: &Plan) -> String {
+fn dates(plan: &Plan, name_w: usize) -> String {
     let mut s = String::new();
     for p in plan.legs.iter().flatten() {
-        let name: String = p.name.chars().take(34).collect();
+        let name = super::output::ellipsis(&p.name, name_w);
         s += &format!(
-            "{:<3} {:<34} departs {}  arrives {}{}\n",
+            "{:<3} {:<name_w$} departs {}  arrives {}{}\n",
             p.index + 1,
             name,
             utc_text(p.depart_tdb_s),
@@ -313,7 +335,7 @@ fn totals_table(totals: &[TourTotal]) -> String {
 
 fn issue_json(i: &Issue) -> serde_json::Value {
     serde_json::json!({
-        "leg": i.leg.as_ref().map(|l| l.index),
+        "leg": i.leg.as_ref().map(|l| l.index + 1),
         "leg_name": i.leg.as_ref().map(|l| l.name.clone()),
         "field": i.field,
         "message": i.message,

@@ -49,7 +49,8 @@ impl<'a> From<&'a VariantResult> for VariantReport<'a> {
 /// ([`LegResult::best`]).
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct LegReport<'a> {
-    pub index: usize,
+    /// The leg's number, from 1 as `run`'s table and CSV number it.
+    pub leg: usize,
     pub name: &'a str,
     pub method: Method,
     /// Departure and arrival as UTC dates.
@@ -65,7 +66,7 @@ impl<'a> From<&'a LegResult> for LegReport<'a> {
             .best()
             .and_then(|b| r.variants.iter().position(|v| std::ptr::eq(v, b)));
         LegReport {
-            index: r.index,
+            leg: r.index + 1,
             name: &r.name,
             method: r.method,
             depart_utc: utc_text(r.links.depart_tdb_s),

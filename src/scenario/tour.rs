@@ -174,10 +174,17 @@ pub fn solve_leg(
     }
 }
 
+/// A 0-based position written as a number from 1.
+fn one_based<S: serde::Serializer>(k: &usize, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_u64(*k as u64 + 1)
+}
+
 /// A flyby of the chosen tour.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TourFlyby {
     /// The leg it ends (its position in [`super::Scenario::legs`]); the next leg leaves it.
+    /// Serialized from 1, as the reports number legs for people.
+    #[serde(serialize_with = "one_based")]
     pub after_leg: usize,
     /// Its epoch, TDB s past J2000, and as a UTC date.
     pub tdb_s: f64,
