@@ -688,3 +688,54 @@ fn bad_input_is_a_named_error_with_exit_status_2() {
     }
     assert!(!home.path().join("x.oem").exists());
 }
+
+/// The quantities the TUI's Scan view cycles, read from a real scan of a leg that ends with a
+/// flyby, with the Keplerian solutions: the flyby's v∞ mismatch, the Keplerian value of the
+/// same variant and the difference agree with the cell's own numbers.
+#[test]
+fn flyby_mismatch_and_keplerian_quantities_come_from_the_cells() {
+    use j2lambert::scan::Quantity;
+    let loaded = Scenario::parse(include_str!("data/flyby-tour.toml"), "flyby-tour").unwrap();
+    let plan = loaded.plan().unwrap();
+    let library = ModelLibrary::builtin();
+    let mut problem = ScanProblem::from_plan(&loaded.scenario, &plan, 0, &library).unwrap();
+    problem.kepler = true;
+    let p = plan.legs[0].as_ref().unwrap();
+    let grid = ScanGrid {
+        depart_tdb_s: vec![p.depart_tdb_s, p.depart_tdb_s + 3600.0],
+        tof_s: vec![p.tof_s, p.tof_s * 1.02],
+        variants: vec![(p.variants[0].revs, p.variants[0].branch)],
+    };
+    let cells = scan(&problem, &grid, None, &AtomicBool::new(false), &|_| {});
+    assert_eq!(cells.len(), 4);
+    let mut checked = 0;
+    for c in cells.iter().filter(|c| c.best.is_some()) {
+        let v = c.best_variant().unwrap();
+        let fb =
+            v.j2.as_ref()
+                .unwrap()
+                .flyby_arrival
+                .as_ref()
+                .expect("a flyby");
+        let mismatch = Quantity::MismatchArrival.of(c).unwrap();
+        assert_eq!(mismatch, fb.v_inf_in_km_s - fb.v_inf_out_km_s);
+        assert_eq!(
+            Quantity::MismatchDeparture.of(c),
+            None,
+            "no flyby at departure"
+        );
+        // At a flyby end the Δv is the flyby's.
+        assert_eq!(Quantity::DvArrival.of(c), Some(fb.dv_km_s));
+        let kep = Quantity::Dv.kepler_of(c).unwrap();
+        assert_eq!(kep, v.kepler.as_ref().unwrap().dv_total_km_s.unwrap());
+        let diff = Quantity::Dv.j2_minus_kepler(c).unwrap();
+        assert!((diff - v.dv_j2_minus_kepler_km_s.unwrap()).abs() < 1e-12);
+        assert!(Quantity::MismatchArrival.kepler_of(c).is_some());
+        checked += 1;
+    }
+    assert!(checked > 0, "no cell converged");
+    assert_eq!(
+        Quantity::parse("mismatch_arr"),
+        Ok(Quantity::MismatchArrival)
+    );
+}

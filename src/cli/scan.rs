@@ -74,8 +74,8 @@ pub struct Args {
     /// With --kepler: write a heat map of J2's Δv minus the Keplerian Δv to FILE (SVG).
     #[arg(long)]
     pub svg_diff: Option<PathBuf>,
-    /// The heat map's quantity: dv, dv_dep, dv_arr, vinf_dep, vinf_arr, dv_kepler, dv_diff,
-    /// miss, time.
+    /// The heat map's quantity: dv, dv_dep, dv_arr, vinf_dep, vinf_arr, mismatch_dep,
+    /// mismatch_arr (a flyby end's |v∞ in| − |v∞ out|), dv_kepler, dv_diff, miss, time.
     #[arg(long, default_value = "dv")]
     pub quantity: String,
     /// Top of the heat maps' colour scale (default: the 90th percentile of the values);

@@ -278,6 +278,9 @@ pub enum Quantity {
     DvArrival,
     VinfDeparture,
     VinfArrival,
+    /// |v∞ in| − |v∞ out| of the flyby at the leg's departure / arrival.
+    MismatchDeparture,
+    MismatchArrival,
     DvKepler,
     DvDiff,
     Miss,
@@ -292,6 +295,8 @@ impl Quantity {
         ("dv_arr", Quantity::DvArrival),
         ("vinf_dep", Quantity::VinfDeparture),
         ("vinf_arr", Quantity::VinfArrival),
+        ("mismatch_dep", Quantity::MismatchDeparture),
+        ("mismatch_arr", Quantity::MismatchArrival),
         ("dv_kepler", Quantity::DvKepler),
         ("dv_diff", Quantity::DvDiff),
         ("miss", Quantity::Miss),
@@ -327,6 +332,8 @@ impl Quantity {
             Quantity::DvArrival => "arrival Δv, km/s",
             Quantity::VinfDeparture => "v∞ at departure, km/s",
             Quantity::VinfArrival => "v∞ at arrival, km/s",
+            Quantity::MismatchDeparture => "departure flyby |v∞ in| − |v∞ out|, km/s",
+            Quantity::MismatchArrival => "arrival flyby |v∞ in| − |v∞ out|, km/s",
             Quantity::DvKepler => "Keplerian total Δv, km/s",
             Quantity::DvDiff => "Δv J2 − Keplerian, km/s",
             Quantity::Miss => "verified miss, km",
@@ -346,19 +353,41 @@ impl Quantity {
             return Some(cell.time_ms());
         }
         let v = cell.best_variant()?;
-        let j2 = v.j2.as_ref();
         let kep = v.kepler.as_ref();
         match self {
-            Quantity::Dv => j2?.dv_total_km_s,
-            Quantity::DvDeparture => j2?.dv_departure_km_s,
-            Quantity::DvArrival => j2?.dv_arrival_km_s,
-            Quantity::VinfDeparture => j2?.v_inf_departure_km_s,
-            Quantity::VinfArrival => j2?.v_inf_arrival_km_s,
             Quantity::DvKepler => kep?.dv_total_km_s,
             Quantity::DvDiff => v.dv_j2_minus_kepler_km_s,
             Quantity::Miss => v.miss_km,
-            Quantity::Time => unreachable!("handled above"),
+            q => q.of_costs(v.j2.as_ref()?),
         }
+    }
+
+    /// The value in one solution's costs (J2 or Keplerian); `None` for the quantities that
+    /// are not a cost of one solution (`dv_kepler`, `dv_diff`, `miss`, `time`) or undefined
+    /// there (v∞ at a fixed point, a mismatch without a flyby).
+    pub fn of_costs(self, c: &Costs) -> Option<f64> {
+        let mismatch = |f: &Option<Flyby>| f.as_ref().map(|f| f.v_inf_in_km_s - f.v_inf_out_km_s);
+        match self {
+            Quantity::Dv => c.dv_total_km_s,
+            Quantity::DvDeparture => c.dv_departure_km_s,
+            Quantity::DvArrival => c.dv_arrival_km_s,
+            Quantity::VinfDeparture => c.v_inf_departure_km_s,
+            Quantity::VinfArrival => c.v_inf_arrival_km_s,
+            Quantity::MismatchDeparture => mismatch(&c.flyby_departure),
+            Quantity::MismatchArrival => mismatch(&c.flyby_arrival),
+            Quantity::DvKepler | Quantity::DvDiff | Quantity::Miss | Quantity::Time => None,
+        }
+    }
+
+    /// The Keplerian solution's value at a cell: the cell's best variant (same N and branch
+    /// as its J2 value) solved as a Keplerian Lambert problem (needs `ScanProblem::kepler`).
+    pub fn kepler_of(self, cell: &Cell) -> Option<f64> {
+        self.of_costs(cell.best_variant()?.kepler.as_ref()?)
+    }
+
+    /// J2 minus Keplerian of the cell's best variant (`dv_j2_minus_kepler_km_s` for `dv`).
+    pub fn j2_minus_kepler(self, cell: &Cell) -> Option<f64> {
+        Some(self.of(cell)? - self.kepler_of(cell)?)
     }
 }
 
@@ -620,32 +649,48 @@ pub fn solve_cell(
     k: usize,
     model: Option<&GuessModel>,
 ) -> Cell {
+    let never = AtomicBool::new(false);
+    solve_cell_unless(problem, grid, k, model, &never).expect("not cancelled")
+}
+
+/// [`solve_cell`], given up (`None`) when `cancel` is set between two variants: a cell of many
+/// (N, branch) variants can take a good part of a second, too long for a cancel to wait.
+fn solve_cell_unless(
+    problem: &ScanProblem,
+    grid: &ScanGrid,
+    k: usize,
+    model: Option<&GuessModel>,
+    cancel: &AtomicBool,
+) -> Option<Cell> {
     let (i, j) = grid.index(k);
     let (depart_tdb_s, tof_s) = (grid.depart_tdb_s[i], grid.tof_s[j]);
-    let variants: Vec<CellVariant> = grid
-        .variants
-        .iter()
-        .map(|&v| solve_variant(problem, depart_tdb_s, tof_s, v, model))
-        .collect();
+    let mut variants: Vec<CellVariant> = Vec::with_capacity(grid.variants.len());
+    for &v in &grid.variants {
+        if cancel.load(Ordering::Relaxed) {
+            return None;
+        }
+        variants.push(solve_variant(problem, depart_tdb_s, tof_s, v, model));
+    }
     let best = variants
         .iter()
         .enumerate()
         .filter(|(_, v)| v.usable())
         .min_by(|a, b| a.1.key().total_cmp(&b.1.key()))
         .map(|(k, _)| k);
-    Cell {
+    Some(Cell {
         depart_index: i,
         tof_index: j,
         depart_tdb_s,
         tof_s,
         variants,
         best,
-    }
+    })
 }
 
 /// Solves every cell of `grid` in parallel (rayon's current pool), calling `on_cell` as each
-/// finishes (from the worker threads, in any order). Cells not started when `cancel` is set
-/// are skipped; the cells solved are returned in grid order.
+/// finishes (from the worker threads, in any order). Cells not finished when `cancel` is set
+/// are skipped (a cell is given up between two of its variants); the cells solved are
+/// returned in grid order.
 pub fn scan(
     problem: &ScanProblem,
     grid: &ScanGrid,
@@ -656,10 +701,7 @@ pub fn scan(
     (0..grid.cells())
         .into_par_iter()
         .filter_map(|k| {
-            if cancel.load(Ordering::Relaxed) {
-                return None;
-            }
-            let cell = solve_cell(problem, grid, k, model);
+            let cell = solve_cell_unless(problem, grid, k, model, cancel)?;
             on_cell(&cell);
             Some(cell)
         })
