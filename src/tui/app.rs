@@ -296,6 +296,8 @@ pub struct App {
     pub size: (u16, u16),
     /// Where the last frame drew the tabs, panes and rows (set by whoever draws it).
     pub hits: HitMap,
+    /// Frames the run loop has drawn (ratatui's count), for the tests of the frame rate.
+    pub frames: usize,
     /// An action asked for once that must be asked for again to act (quit with unsaved
     /// changes, delete a leg).
     armed: Option<Action>,
@@ -377,6 +379,7 @@ impl App {
             ticks: 0,
             size: (80, 24),
             hits: HitMap::default(),
+            frames: 0,
             armed: None,
             next_job: 1,
             next_leg_id: 1,

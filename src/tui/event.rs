@@ -93,8 +93,9 @@ pub fn wanted(m: &MouseEvent) -> bool {
     )
 }
 
-/// How often ticks come.
-pub const TICK: Duration = Duration::from_millis(120);
+/// How often ticks come: under 100 ms, so that a running job is drawn at least 10 times a
+/// second even when the worker has nothing to report (the spinner and the elapsed time move).
+pub const TICK: Duration = Duration::from_millis(80);
 
 /// Starts the input thread (blocking crossterm reads) and the tick thread, both sending to
 /// `tx`. They end when the receiver is dropped (the next send fails).
@@ -120,11 +121,20 @@ pub fn spawn_input_and_ticks(tx: Sender<Event>) {
             }
         })
         .expect("spawn the input thread");
+    spawn_ticks(tx);
+}
+
+/// Starts the tick thread alone, sending [`Event::Tick`] every [`TICK`] to `tx` until the
+/// receiver is dropped.
+pub fn spawn_ticks(tx: Sender<Event>) {
     std::thread::Builder::new()
         .name("tui-tick".into())
         .spawn(move || {
+            // On a schedule, not a sleep after each send, so a loaded machine does not slow it.
+            let mut next = std::time::Instant::now();
             loop {
-                std::thread::sleep(TICK);
+                next += TICK;
+                std::thread::sleep(next.saturating_duration_since(std::time::Instant::now()));
                 if tx.send(Event::Tick).is_err() {
                     break;
                 }

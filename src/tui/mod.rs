@@ -65,13 +65,33 @@ pub trait EventSource {
     /// The next event, or None to stop. `app` is the state after the previous event (a
     /// scripted source can wait for a condition on it).
     fn next_event(&mut self, app: &App) -> Option<Event>;
+
+    /// An event that is already waiting, without blocking (None: none is). The run loop takes
+    /// these before it draws, so a fast stream of worker messages is drawn once per batch
+    /// instead of piling up behind one frame each (and a key behind them).
+    fn try_next_event(&mut self, _app: &App) -> Option<Event> {
+        None
+    }
 }
 
 impl EventSource for Receiver<Event> {
     fn next_event(&mut self, _app: &App) -> Option<Event> {
         self.recv().ok()
     }
+
+    fn try_next_event(&mut self, _app: &App) -> Option<Event> {
+        self.try_recv().ok()
+    }
 }
+
+/// The longest the run loop takes waiting events before it draws: a flood of them is still
+/// drawn at 40 frames per second or more.
+pub const BATCH: Duration = Duration::from_millis(25);
+
+/// The run loop draws what the worker sent at most this often (keys, resizes and ticks are
+/// drawn at once): a scan streams thousands of cells a second, and a frame for each would
+/// take a core from the solver.
+pub const WORKER_FRAME: Duration = Duration::from_millis(33);
 
 /// Starts the solver worker with its messages sent to `events` as [`Event::Worker`]; it
 /// stops once the receiver is gone.
@@ -172,21 +192,51 @@ where
     B::Error: std::error::Error + Send + Sync + 'static,
 {
     draw(terminal, app)?;
+    let mut last_draw = Instant::now();
+    // Changes not drawn yet (worker messages that came within WORKER_FRAME of a frame).
+    let mut dirty = false;
     while !app.should_quit {
         let Some(ev) = events.next_event(app) else {
             break;
         };
-        app.now = clock();
-        if let Event::Resize(w, h) = ev {
-            terminal.backend_mut().resize_to(w, h);
+        let mut now = handle(terminal, app, runner, clock, ev, &mut dirty);
+        let batch = Instant::now();
+        while !app.should_quit && batch.elapsed() < BATCH {
+            let Some(ev) = events.try_next_event(app) else {
+                break;
+            };
+            now |= handle(terminal, app, runner, clock, ev, &mut dirty);
         }
-        let effects = app.update(ev);
-        runner.apply(app, effects);
-        if !app.should_quit {
+        if !app.should_quit && dirty && (now || last_draw.elapsed() >= WORKER_FRAME) {
             draw(terminal, app)?;
+            last_draw = Instant::now();
+            dirty = false;
         }
     }
     Ok(())
+}
+
+/// Applies one event of the run loop, setting `dirty` when the screen may have changed (a
+/// tick changes nothing while no job runs: nothing on screen moves then); returns whether to
+/// draw at once (anything but a worker message; a tick draws what is left undrawn).
+fn handle<B: Backend + Resize>(
+    terminal: &mut Terminal<B>,
+    app: &mut App,
+    runner: &mut Runner,
+    clock: &dyn Fn() -> Duration,
+    ev: Event,
+    dirty: &mut bool,
+) -> bool {
+    app.now = clock();
+    let idle_tick = matches!(ev, Event::Tick) && app.running.is_none();
+    let from_worker = matches!(ev, Event::Worker(_));
+    if let Event::Resize(w, h) = ev {
+        terminal.backend_mut().resize_to(w, h);
+    }
+    let effects = app.update(ev);
+    runner.apply(app, effects);
+    *dirty |= !idle_tick;
+    !from_worker
 }
 
 fn draw<B>(terminal: &mut Terminal<B>, app: &mut App) -> anyhow::Result<()>
@@ -201,6 +251,7 @@ where
     let mut hits = hit::HitMap::default();
     let frame = terminal.draw(|f| hits = ui::draw(f, app))?;
     app.size = (frame.area.width, frame.area.height);
+    app.frames = frame.count + 1;
     app.hits = hits;
     Ok(())
 }
