@@ -14,6 +14,7 @@ use j2lambert::solve::{LegError, Method, Solution, SolveError, Status};
 use j2lambert::tui::app::{App, Effect, Level, Pane, PlotKind, Popup, Source};
 use j2lambert::tui::event::Event;
 use j2lambert::tui::fig3_view::{Curve, Fig3View};
+use j2lambert::tui::scan_view::Layer;
 use j2lambert::tui::theme::{Palette, Theme};
 use j2lambert::tui::worker::{TrajectorySet, WorkerMsg};
 use j2lambert::tui::{EventSource, Runner, buffer_text, capture, run_loop, spawn_worker};
@@ -2143,10 +2144,26 @@ fn scan_view_streams_cells_moves_takes_and_cancels() {
     assert!(app.running.is_none());
     let text = screen(&mut app, 80, 24);
     assert!(text.contains("16 of 16 cells, done"), "{text}");
-    assert!(text.contains("UTC departure"), "{text}");
-    assert!(text.contains("km/s"), "{text}");
+    assert!(text.contains("dep UTC 1999-12-31 11:58"), "{text}");
+    assert!(text.contains("total Δv, km/s"), "{text}");
     assert!(text.contains("tof "), "{text}");
     insta::assert_snapshot!("scan_view_4x4_80x24", text);
+    // The worker solved the Keplerian problem of every cell beside the J2 one.
+    let view = app.scan.as_ref().unwrap();
+    let with_value: Vec<_> = view
+        .cells
+        .iter()
+        .flatten()
+        .filter(|c| c.best.is_some())
+        .collect();
+    assert!(!with_value.is_empty());
+    for c in with_value {
+        let (j2, kep) = (
+            view.value_in(Layer::J2, c).unwrap(),
+            view.value_in(Layer::Kepler, c).expect("a Keplerian value"),
+        );
+        assert!((view.value_in(Layer::Diff, c).unwrap() - (j2 - kep)).abs() < 1e-12);
+    }
 
     // The cursor starts at the centre (2, 2); ↑ is a longer tof, ← an earlier departure.
     assert_eq!(app.scan.as_ref().unwrap().cursor, (2, 2));
@@ -2216,4 +2233,463 @@ fn cells_of(app: &App, job: u64) -> WorkerMsg {
         job,
         cell: Box::new(cell),
     }
+}
+
+// ---- the Scan view's map, quantities and layers ---------------------------------------
+
+/// Costs with total Δv `dv` (departure a third of it), v∞ equal to the burns.
+fn costs(dv: f64) -> j2lambert::scan::Costs {
+    j2lambert::scan::Costs {
+        v_inf_departure_km_s: Some(dv / 3.0),
+        v_inf_arrival_km_s: Some(2.0 * dv / 3.0),
+        dv_departure_km_s: Some(dv / 3.0),
+        dv_arrival_km_s: Some(2.0 * dv / 3.0),
+        dv_total_km_s: Some(dv),
+        ..Default::default()
+    }
+}
+
+/// Made-up cells for the whole grid of the open Scan view: a bowl of Δv (5 km/s at the
+/// centre), the Keplerian Δv 0.01 km/s per departure below it, an impact on every 11th
+/// diagonal, a non-converged cell on every 13th, no transfer along the shortest tof's every
+/// fourth departure. No solver: the snapshots do not depend on one.
+fn fake_scan_cells(app: &mut App) {
+    use j2lambert::kepler::Branch;
+    use j2lambert::scan::{Cell, CellStatus, CellVariant};
+    let job = app.scan.as_ref().unwrap().job.unwrap();
+    let grid = app.scan.as_ref().unwrap().grid.clone();
+    let (nd, nt) = (grid.depart_tdb_s.len(), grid.tof_s.len());
+    for i in 0..nd {
+        for j in 0..nt {
+            let status = if (i + j) % 11 == 0 {
+                CellStatus::Impact
+            } else if (3 * i + j) % 13 == 0 {
+                CellStatus::NotConverged
+            } else if j == 0 && i % 4 == 0 {
+                CellStatus::NoTransfer
+            } else {
+                CellStatus::Converged
+            };
+            let x = (i as f64 - nd as f64 / 2.0) / nd as f64;
+            let y = (j as f64 - nt as f64 / 2.0) / nt as f64;
+            let dv = 5.0 + 20.0 * (x * x + y * y);
+            let ok = status == CellStatus::Converged;
+            let variant = CellVariant {
+                revs: 0,
+                branch: Branch::Single,
+                status,
+                converged: ok,
+                j2: ok.then(|| costs(dv)),
+                kepler: Some(costs(dv - 0.01 * i as f64)),
+                dv_j2_minus_kepler_km_s: ok.then_some(0.01 * i as f64),
+                miss_km: ok.then_some(1e-5),
+                iterations: 3,
+                time_ms: 1.0,
+                message: (!ok).then(|| format!("made up: {}", status.key())),
+            };
+            let cell = Cell {
+                depart_index: i,
+                tof_index: j,
+                depart_tdb_s: grid.depart_tdb_s[i],
+                tof_s: grid.tof_s[j],
+                variants: vec![variant],
+                best: ok.then_some(0),
+            };
+            app.update(Event::Worker(WorkerMsg::ScanCell {
+                job,
+                cell: Box::new(cell),
+            }));
+        }
+    }
+    app.update(Event::Worker(WorkerMsg::Finished {
+        job,
+        cancelled: false,
+        seconds: 2.0,
+    }));
+}
+
+/// The app with leg 1's Scan view open on the default grid, every cell made up.
+fn fake_scan_app(theme: Theme) -> App {
+    let mut a = app();
+    a.theme = theme;
+    a.update(Event::char('g'));
+    assert_eq!(
+        a.scan.as_ref().unwrap().cells.len(),
+        32 * 24,
+        "the default grid"
+    );
+    fake_scan_cells(&mut a);
+    a
+}
+
+/// The 16 ANSI colours of the map, as the ramp and the marks use them.
+fn map_colour(m: j2lambert::tui::scan_view::Mark) -> Color {
+    use j2lambert::tui::scan_view::Mark;
+    match m {
+        Mark::Pending => Color::Reset,
+        Mark::Value(b, _) => [
+            Color::Blue,
+            Color::Blue,
+            Color::Cyan,
+            Color::Green,
+            Color::Green,
+            Color::LightGreen,
+            Color::Yellow,
+            Color::LightYellow,
+            Color::LightRed,
+            Color::Red,
+        ][b],
+        Mark::Undefined => Color::Gray,
+        Mark::Impact => Color::Magenta,
+        Mark::NotConverged => Color::DarkGray,
+        Mark::NoTransfer => Color::Black,
+    }
+}
+
+/// The half-block map at 80x24: 24 tofs in 12 rows, 32 departures two columns each; every
+/// `▀` has the upper cell's colour in front and the lower one's behind; the axes in dates and
+/// days, the legend with the quantity's unit.
+#[test]
+fn scan_view_half_block_map_at_80x24() {
+    use j2lambert::tui::scan_view::Mark;
+    let a = fake_scan_app(Theme::default());
+    let mut t = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    t.draw(|f| {
+        j2lambert::tui::ui::draw(f, &a);
+    })
+    .unwrap();
+    let buf = t.backend().buffer().clone();
+    let text = buffer_text(&buf);
+    insta::assert_snapshot!("scan_view_half_blocks_80x24", text);
+    let v = a.scan.as_ref().unwrap();
+    let range = v.range();
+    let (lo, hi) = range.unwrap();
+    assert_eq!(lo, 5.0, "the bowl's bottom, at the cursor");
+    assert!(hi > 12.0 && hi <= 15.0, "{hi}");
+    // The map: text rows 3..15 (under the header, the border and the status line), columns
+    // 9.. (after the border and the 8 of the tof labels).
+    let (mut blocks, mut glyphs) = (0, 0);
+    for r in 0..12u16 {
+        for i in 0..32usize {
+            let (j_up, j_lo) = (23 - 2 * r as usize, 22 - 2 * r as usize);
+            let (up, lo) = (v.mark(i, j_up, range), v.mark(i, j_lo, range));
+            for dx in 0..2u16 {
+                let c = &buf[(9 + 2 * i as u16 + dx, 3 + r)];
+                if (i, j_up) == v.cursor || (i, j_lo) == v.cursor {
+                    assert_eq!(c.symbol(), "+", "the cursor");
+                    continue;
+                }
+                let values = matches!(up, Mark::Value(..)) || matches!(lo, Mark::Value(..));
+                if values {
+                    assert_eq!(c.symbol(), "▀", "row {r} departure {i}");
+                    assert_eq!(c.fg, map_colour(up), "row {r} departure {i}: {up:?}");
+                    assert_eq!(c.bg, map_colour(lo), "row {r} departure {i}: {lo:?}");
+                    blocks += 1;
+                } else {
+                    // No value in either half: the character of the mark that matters most.
+                    assert!(["x", "·", "-"].contains(&c.symbol()), "{}", c.symbol());
+                    glyphs += 1;
+                }
+            }
+        }
+    }
+    // 12 rows of 32 departures, two columns each: all but the cursor and the few pairs of
+    // failures are half blocks.
+    assert!(blocks > 700 && glyphs > 0, "{blocks} {glyphs}");
+    let lines: Vec<&str> = text.lines().collect();
+    // tof in days up the side (the top row's upper tof is the longest), dates along the bottom.
+    let tof_top = v.grid.tof_s[23] / 86400.0;
+    assert!(
+        lines[3].starts_with(&format!("│{:>6.2}d", tof_top)),
+        "{}",
+        lines[3]
+    );
+    assert!(
+        lines[15].starts_with("│dep UTC 1999-12-31 11:58"),
+        "{}",
+        lines[15]
+    );
+    let mid = j2lambert::scenario::time::utc_text(v.grid.depart_tdb_s[16]).replace('T', " ");
+    assert!(
+        lines[15].contains(&mid[5..16]),
+        "the middle date: {}",
+        lines[15]
+    );
+    assert!(
+        lines[16].contains(&format!("total Δv, km/s  5.000 ██████████ {hi:.3}")),
+        "{}",
+        lines[16]
+    );
+}
+
+/// Without colour the values are in the characters: the bin digits 0-9 (two per cell), `··`
+/// not converged, `xx` impact, `--` no transfer; one grid row per text row, scrolled to the
+/// cursor; no colour anywhere.
+#[test]
+fn scan_view_no_color_tells_levels_and_failures_apart_by_character() {
+    let a = fake_scan_app(Theme {
+        palette: Palette::Mono,
+    });
+    let mut t = Terminal::new(TestBackend::new(80, 24)).unwrap();
+    t.draw(|f| {
+        j2lambert::tui::ui::draw(f, &a);
+    })
+    .unwrap();
+    let buf = t.backend().buffer().clone();
+    let text = buffer_text(&buf);
+    insta::assert_snapshot!("scan_view_no_color_80x24", text);
+    let map: String = text
+        .lines()
+        .skip(3)
+        .take(14)
+        .map(|l| l.chars().skip(9).collect::<String>())
+        .collect();
+    let digits: std::collections::BTreeSet<char> =
+        map.chars().filter(|c| c.is_ascii_digit()).collect();
+    assert!(digits.len() >= 6, "distinct levels: {digits:?}\n{text}");
+    for mark in ["xx", "··"] {
+        assert!(map.contains(mark), "{mark}\n{text}");
+    }
+    assert!(!map.contains('▀'), "{text}");
+    for c in buf.content() {
+        assert!(c.fg == Color::Reset && c.bg == Color::Reset, "{c:?}");
+    }
+    // 24 tofs in 14 rows: the map scrolls with the cursor, down to the shortest tof's row,
+    // whose no-transfer cells are --.
+    let mut a = a;
+    for _ in 0..12 {
+        a.update(key(KeyCode::Down));
+    }
+    let low = screen(&mut a, 80, 24);
+    let rows: Vec<&str> = low.lines().skip(3).take(14).collect();
+    let tof0 = format!("{:>6.2}d", a.scan.as_ref().unwrap().grid.tof_s[0] / 86400.0);
+    assert!(rows[13].contains(&tof0) && rows[13].contains("--"), "{low}");
+    assert!(!low.contains("4.20d"), "the top row scrolled off: {low}");
+    // The legend says what each character is.
+    assert!(text.contains("0123456789"), "{text}");
+    assert!(text.contains("xx impact  ·· no conv.  -- none"), "{text}");
+}
+
+/// `v` / `V` cycle the quantity through what the cells carry (a flyby end's Δv is the
+/// flyby's, and its v∞ mismatch is one more); the title, the legend and the cell line name it
+/// with its unit. `c` cycles the layer J2 → Keplerian → J2 − Keplerian; the cell line shows
+/// all three.
+#[test]
+fn scan_view_keys_cycle_the_quantity_and_the_keplerian_layer() {
+    use j2lambert::scan::Quantity;
+    let mut a = fake_scan_app(Theme::default());
+    let names: Vec<&str> = (0..6)
+        .map(|_| {
+            let q = a.scan.as_ref().unwrap().quantity_label();
+            a.update(Event::char('v'));
+            q
+        })
+        .collect();
+    assert_eq!(
+        names,
+        [
+            "total Δv, km/s",
+            "departure Δv, km/s",
+            "arrival Δv, km/s",
+            "v∞ at departure, km/s",
+            "v∞ at arrival, km/s",
+            "total Δv, km/s",
+        ]
+    );
+    assert_eq!(a.scan.as_ref().unwrap().quantity, Quantity::DvDeparture);
+    a.update(Event::char('V'));
+    a.update(Event::char('V'));
+    assert_eq!(a.scan.as_ref().unwrap().quantity, Quantity::VinfArrival);
+    let text = screen(&mut a, 80, 24);
+    assert!(
+        text.contains("Scan: Ganymede to Europa — v∞ at arrival, km/s, J2"),
+        "{text}"
+    );
+    assert!(text.contains("v∞ at arrival, km/s  3.333"), "{text}");
+    // The cursor cell (16, 12): Δv 5, Keplerian 0.16 km/s lower; v∞ at arrival 2/3 of each.
+    assert!(
+        text.contains("v∞ at arrival: J2 3.333  Kep. 3.227  J2−Kep. +0.107 km/s"),
+        "{text}"
+    );
+    a.update(Event::char('v')); // back to total Δv
+    let cycle: Vec<Layer> = (0..3)
+        .map(|_| {
+            a.update(Event::char('c'));
+            a.scan.as_ref().unwrap().layer
+        })
+        .collect();
+    assert_eq!(cycle, [Layer::Kepler, Layer::Diff, Layer::J2]);
+    a.update(Event::char('c'));
+    let kep = screen(&mut a, 80, 24);
+    assert!(kep.contains("total Δv, km/s, Keplerian"), "{kep}");
+    // The Keplerian map's own scale: the lowest value is lower than J2's 5 km/s.
+    let v = a.scan.as_ref().unwrap();
+    let (lo, _) = v.range().unwrap();
+    assert!(lo < 5.0 - 0.1, "{lo}");
+    a.update(Event::char('c'));
+    let diff = screen(&mut a, 80, 24);
+    assert!(diff.contains("total Δv, km/s, J2 − Keplerian"), "{diff}");
+    // J2 − Keplerian is 0.01 km/s per departure: 0 to 0.31 over the 32.
+    assert!(
+        diff.contains("total Δv, km/s  0.000 ██████████ 0.310"),
+        "{diff}"
+    );
+    assert!(
+        diff.contains("total Δv: J2 5.000  Kep. 4.840  J2−Kep. +0.160 km/s"),
+        "{diff}"
+    );
+
+    // A leg that ends with a flyby: its arrival Δv is the flyby's, its mismatch a quantity.
+    let mut f = flyby_app();
+    f.update(Event::char('g'));
+    let v = f.scan.as_mut().unwrap();
+    assert!(v.arrival_flyby && !v.departure_flyby);
+    assert_eq!(v.quantities().last(), Some(&Quantity::MismatchArrival));
+    v.cycle_quantity(2);
+    assert_eq!(v.quantity_label(), "arrival flyby Δv, km/s");
+    v.cycle_quantity(-3);
+    assert_eq!(
+        v.quantity_label(),
+        "arrival flyby |v∞ in| − |v∞ out|, km/s",
+        "V from the first goes round to the last"
+    );
+    // The help lists the keys, from the key table.
+    let help: Vec<String> = j2lambert::tui::ui::help::lines(&f)
+        .iter()
+        .map(|l| l.to_string())
+        .collect();
+    assert!(
+        help.iter()
+            .any(|l| l.contains("in the scan: v / V, c") && l.contains("Keplerian")),
+        "{help:?}"
+    );
+}
+
+/// Enter keeps the form the file gave the epochs: a date where the leg's departure was one
+/// (or the scenario's epoch is one and the leg gave none), an offset where it was an offset;
+/// an arrival given as a date stays a date.
+#[test]
+fn scan_view_enter_keeps_dates_as_dates() {
+    use j2lambert::scenario::time::{EpochSpec, utc_text};
+    let text = r#"name = "dated"
+body = "jupiter"
+epoch = "2031-07-01T00:00:00Z"
+
+[[legs]]
+name = "dated departure"
+departure = { moon = "Ganymede" }
+arrival = { moon = "Europa" }
+depart_epoch = "2031-07-02T00:00:00Z"
+tof = "3 d"
+
+[[legs]]
+name = "no departure epoch, arrival by date"
+departure = "previous"
+arrival = { moon = "Io" }
+arrive_epoch = "2031-07-09T00:00:00Z"
+
+[[legs]]
+name = "offset departure"
+departure = "previous"
+arrival = { moon = "Europa" }
+depart_epoch = "9 d"
+tof = "2 d"
+"#;
+    let mut a = App::new(
+        library(),
+        Theme::default(),
+        Scenario::parse(text, "dated.toml").unwrap(),
+        Source::File("dated.toml".into()),
+    );
+    let take = |a: &mut App, leg: usize| -> (f64, f64) {
+        a.leg_sel = leg;
+        a.update(Event::char('g'));
+        let v = a
+            .scan
+            .as_ref()
+            .unwrap_or_else(|| panic!("the Scan view opens: {:?}", a.notice));
+        let job = v.job;
+        // A later departure and a longer tof: each leg still starts after the one before.
+        a.update(key(KeyCode::Right));
+        a.update(key(KeyCode::Up));
+        let v = a.scan.as_ref().unwrap();
+        let want = (v.grid.depart_tdb_s[v.cursor.0], v.grid.tof_s[v.cursor.1]);
+        a.update(key(KeyCode::Enter));
+        if let Some(job) = job {
+            a.update(Event::Worker(WorkerMsg::Finished {
+                job,
+                cancelled: true,
+                seconds: 0.1,
+            }));
+        }
+        assert!(a.scan.is_none());
+        want
+    };
+    let (depart, tof) = take(&mut a, 0);
+    let leg = &a.scenario.legs[0];
+    match &leg.depart_epoch {
+        Some(EpochSpec::Date(d)) => {
+            assert_eq!(d.text, utc_text(depart));
+            assert!(
+                d.text.ends_with('Z') && d.text.starts_with("2031-07-0"),
+                "{}",
+                d.text
+            );
+        }
+        other => panic!("a date, not {other:?}"),
+    }
+    assert_eq!(leg.tof.as_ref().map(|d| d.seconds), Some(tof));
+    let planned = a.legs[0].planned.as_ref().unwrap();
+    assert!((planned.depart_tdb_s - depart).abs() < 1e-6);
+
+    let (depart, tof) = take(&mut a, 1);
+    let leg = &a.scenario.legs[1];
+    assert!(
+        matches!(&leg.depart_epoch, Some(EpochSpec::Date(_))),
+        "the scenario epoch is a date: {:?}",
+        leg.depart_epoch
+    );
+    match &leg.arrive_epoch {
+        Some(EpochSpec::Date(d)) => assert_eq!(d.text, utc_text(depart + tof)),
+        other => panic!("the arrival stays a date, not {other:?}"),
+    }
+    assert!(leg.tof.is_none());
+    let planned = a.legs[1].planned.as_ref().expect("leg 2 plans");
+    assert!((planned.tof_s - tof).abs() < 1e-6);
+
+    let (depart, _) = take(&mut a, 2);
+    match &a.scenario.legs[2].depart_epoch {
+        Some(EpochSpec::Offset(d)) => {
+            let epoch = a.scenario.epoch.as_ref().unwrap().tdb_s;
+            assert!((d.seconds - (depart - epoch)).abs() < 1e-6, "{d:?}");
+        }
+        other => panic!("an offset stays an offset, not {other:?}"),
+    }
+    // Saved, the dates are ISO 8601 UTC text, and they load back to the same instants.
+    let saved = a.scenario.to_toml().unwrap();
+    assert!(
+        saved.contains(&format!(
+            "depart_epoch = \"{}\"",
+            utc_text(depart_of(&a, 0))
+        )),
+        "{saved}"
+    );
+    let back = Scenario::parse(&saved, "back.toml").unwrap();
+    let plan = back.scenario.plan().unwrap();
+    for k in 0..3 {
+        let p = plan.legs[k].as_ref().unwrap();
+        assert!((p.depart_tdb_s - depart_of(&a, k)).abs() < 1e-3, "leg {k}");
+    }
+    // Undo takes each edit back.
+    for _ in 0..3 {
+        a.update(Event::char('u'));
+    }
+    assert_eq!(
+        a.scenario,
+        Scenario::parse(text, "dated.toml").unwrap().scenario
+    );
+}
+
+fn depart_of(a: &App, k: usize) -> f64 {
+    a.legs[k].planned.as_ref().unwrap().depart_tdb_s
 }

@@ -29,7 +29,7 @@ use super::worker::{Job, JobId, SolveItem, TrajectorySet, WorkerMsg, bench_confi
 use crate::bench;
 use crate::body::Body;
 use crate::learn::library::ModelLibrary;
-use crate::scenario::time::EpochSpec;
+use crate::scenario::time::{Date, EpochSpec};
 use crate::scenario::{
     BodySpec, BranchChoice, Endpoint, LegResult, LegSpec, Loaded, PlannedLeg, Revs, Scenario,
 };
@@ -1615,6 +1615,9 @@ impl App {
             scenario: Box::new(self.scenario.clone()),
             leg: self.leg_sel,
             grid: view.grid.clone(),
+            // Always: a Keplerian Lambert solve is cheap beside the J2 one, and the layer key
+            // then switches at once.
+            kepler: true,
         };
         let what = format!("scanning {}", slot.name);
         self.notice = None;
@@ -1635,6 +1638,9 @@ impl App {
             Some(Action::Down) => view.step(0, -1),
             Some(Action::Left) => view.step(-1, 0),
             Some(Action::Right) => view.step(1, 0),
+            Some(Action::NextQuantity) => view.cycle_quantity(1),
+            Some(Action::PrevQuantity) => view.cycle_quantity(-1),
+            Some(Action::NextLayer) => view.layer = view.layer.next(),
             Some(Action::Cancel) => {
                 if view.job.is_some() {
                     if let Some(r) = &mut self.running {
@@ -1666,15 +1672,31 @@ impl App {
             return Vec::new();
         };
         let mut spec = self.scenario.legs[k].clone();
-        spec.depart_epoch = Some(EpochSpec::Offset(crate::scenario::Duration {
-            seconds: depart - view.scenario_epoch_tdb_s,
-            text: None,
-        }));
-        spec.tof = Some(crate::scenario::Duration {
-            seconds: tof,
-            text: None,
+        // The epochs keep the form the file gave them: a date where the leg's departure was
+        // one (or, without one, where the scenario's epoch is a date), else an offset.
+        let as_date = match &spec.depart_epoch {
+            Some(EpochSpec::Date(_)) => true,
+            Some(EpochSpec::Offset(_)) => false,
+            None => self.scenario.epoch.is_some(),
+        };
+        spec.depart_epoch = Some(if as_date {
+            EpochSpec::Date(Date::from_tdb_s(depart))
+        } else {
+            EpochSpec::Offset(crate::scenario::Duration {
+                seconds: depart - view.scenario_epoch_tdb_s,
+                text: None,
+            })
         });
-        spec.arrive_epoch = None;
+        if let (Some(EpochSpec::Date(_)), None) = (&spec.arrive_epoch, &spec.tof) {
+            // A leg that gave its arrival as a date keeps one.
+            spec.arrive_epoch = Some(EpochSpec::Date(Date::from_tdb_s(depart + tof)));
+        } else {
+            spec.tof = Some(crate::scenario::Duration {
+                seconds: tof,
+                text: None,
+            });
+            spec.arrive_epoch = None;
+        }
         self.apply_edit(view.leg_id, spec);
         if view.job.is_some() {
             if let Some(r) = &mut self.running {

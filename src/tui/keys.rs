@@ -162,6 +162,11 @@ pub enum Action {
     Scan,
     /// Take the Scan view's cell (its departure epoch and tof) into the leg.
     TakeCell,
+    /// The Scan view's quantity: the next / previous one its cells carry.
+    NextQuantity,
+    PrevQuantity,
+    /// The Scan view's layer: J2, Keplerian, J2 − Keplerian.
+    NextLayer,
 }
 
 /// When the main screen's status line shows a hint.
@@ -498,6 +503,16 @@ pub static TABLE: &[Entry] = &[
             bind(C::Scan, &[code(KeyCode::Right), ch('l')], A::Right),
             bind(C::Scan, &[code(KeyCode::Enter)], A::TakeCell).hint("take"),
             bind(C::Scan, &[code(KeyCode::Esc)], A::Cancel).hint("stop, then close"),
+        ],
+    },
+    Entry {
+        group: Some(Group::Popups),
+        keys: "in the scan: {v} / {V}, {c}",
+        help: "next / previous quantity (Δv, v∞, flyby mismatch); layer J2, Keplerian, J2 − Keplerian",
+        bindings: &[
+            bind(C::Scan, &[ch('v')], A::NextQuantity).hint("quantity"),
+            bind(C::Scan, &[ch('V')], A::PrevQuantity),
+            bind(C::Scan, &[ch('c')], A::NextLayer).hint("J2/Kepler"),
         ],
     },
     Entry {

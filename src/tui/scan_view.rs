@@ -1,14 +1,15 @@
 //! The Scan view's state: a porkchop grid of one leg (departure epoch × tof) filled in as the
 //! worker streams the library's scan cells, with a cell cursor. No physics and no drawing:
-//! the grid's axes come from the planned leg, the cells from [`crate::scan`], and
-//! [`super::ui::scan`] renders it.
+//! the grid's axes come from the planned leg, the cells from [`crate::scan`] (their values,
+//! J2, Keplerian and the difference, by [`Quantity`]), and [`super::ui::scan`] renders it.
 
 use super::worker::JobId;
 use crate::scan::{Cell, CellStatus, Quantity, ScanGrid};
 use crate::scenario::PlannedLeg;
 
-/// Default grid size (departures, tofs): fits the map at 80x24 without scrolling.
-pub const DEFAULT_SIZE: (usize, usize) = (24, 16);
+/// Default grid size (departures, tofs): the half-block map fits at 80x24 without scrolling
+/// (two columns per departure, two tofs per row).
+pub const DEFAULT_SIZE: (usize, usize) = (32, 24);
 
 /// Half-width of the default departure range, s (±1 day).
 pub const DEPART_SPAN_S: f64 = 86400.0;
@@ -18,6 +19,37 @@ pub const TOF_SPAN: f64 = 0.5;
 
 /// The number of value bins of the heat map (digits 0-9).
 pub const BINS: usize = 10;
+
+/// Which solution the map shows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Layer {
+    /// The J2 solution (the scan's value).
+    J2,
+    /// The Keplerian Lambert solution of the same variant.
+    Kepler,
+    /// J2 minus Keplerian.
+    Diff,
+}
+
+impl Layer {
+    /// The next layer in the cycle J2 → Keplerian → J2 − Keplerian → J2.
+    pub fn next(self) -> Layer {
+        match self {
+            Layer::J2 => Layer::Kepler,
+            Layer::Kepler => Layer::Diff,
+            Layer::Diff => Layer::J2,
+        }
+    }
+
+    /// Its name on screen.
+    pub fn name(self) -> &'static str {
+        match self {
+            Layer::J2 => "J2",
+            Layer::Kepler => "Keplerian",
+            Layer::Diff => "J2 − Keplerian",
+        }
+    }
+}
 
 /// The Scan view of one leg.
 #[derive(Clone, Debug, PartialEq)]
@@ -30,6 +62,10 @@ pub struct ScanView {
     pub centre_tof_s: f64,
     /// The scenario epoch, TDB s past J2000 (a cell's epoch is written back relative to it).
     pub scenario_epoch_tdb_s: f64,
+    /// The leg departs from / ends with a flyby (its Δv there is the flyby's, and the
+    /// flyby's v∞ mismatch is a quantity).
+    pub departure_flyby: bool,
+    pub arrival_flyby: bool,
     pub grid: ScanGrid,
     /// One per grid cell, in grid order (departure-major); `None` until solved.
     pub cells: Vec<Option<Cell>>,
@@ -41,7 +77,9 @@ pub struct ScanView {
     pub cancelled: bool,
     /// Why the scan could not run, if it could not.
     pub error: Option<String>,
+    /// The quantity shown, one of [`ScanView::quantities`].
     pub quantity: Quantity,
+    pub layer: Layer,
 }
 
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
@@ -79,6 +117,8 @@ impl ScanView {
             centre_tdb_s: d,
             centre_tof_s: t,
             scenario_epoch_tdb_s: planned.depart_tdb_s - planned.depart_epoch_s,
+            departure_flyby: planned.departs_by_flyby,
+            arrival_flyby: planned.arrival_flyby.is_some(),
             cells: vec![None; grid.cells()],
             grid,
             cursor: (nd / 2, nt / 2),
@@ -86,6 +126,55 @@ impl ScanView {
             cancelled: false,
             error: None,
             quantity: Quantity::Dv,
+            layer: Layer::J2,
+        }
+    }
+
+    /// The quantities a cell of this leg carries, in the order `v` cycles them: Δv total, at
+    /// departure and at arrival, v∞ at each end, and each flyby end's v∞ mismatch.
+    pub fn quantities(&self) -> Vec<Quantity> {
+        let mut q = vec![
+            Quantity::Dv,
+            Quantity::DvDeparture,
+            Quantity::DvArrival,
+            Quantity::VinfDeparture,
+            Quantity::VinfArrival,
+        ];
+        if self.departure_flyby {
+            q.push(Quantity::MismatchDeparture);
+        }
+        if self.arrival_flyby {
+            q.push(Quantity::MismatchArrival);
+        }
+        q
+    }
+
+    /// Steps the quantity forward (`by` = 1) or back (-1) through [`ScanView::quantities`].
+    pub fn cycle_quantity(&mut self, by: isize) {
+        let qs = self.quantities();
+        let k = qs.iter().position(|q| *q == self.quantity).unwrap_or(0) as isize;
+        self.quantity = qs[(k + by).rem_euclid(qs.len() as isize) as usize];
+    }
+
+    /// The quantity's name with its unit, as the legend and the cell line write it: a flyby
+    /// end's Δv is the flyby's.
+    pub fn quantity_label(&self) -> &'static str {
+        match self.quantity {
+            Quantity::DvDeparture if self.departure_flyby => "departure flyby Δv, km/s",
+            Quantity::DvArrival if self.arrival_flyby => "arrival flyby Δv, km/s",
+            q => q.label(),
+        }
+    }
+
+    /// The shown quantity of a cell in `layer`: J2, Keplerian or their difference (the
+    /// library's values of the cell's best variant).
+    pub fn value_in(&self, layer: Layer, c: &Cell) -> Option<f64> {
+        // A cell without a usable variant has no value in any layer.
+        c.best?;
+        match layer {
+            Layer::J2 => self.quantity.of(c),
+            Layer::Kepler => self.quantity.kepler_of(c),
+            Layer::Diff => self.quantity.j2_minus_kepler(c),
         }
     }
 
@@ -130,32 +219,36 @@ impl ScanView {
         );
     }
 
-    /// The (min, max) of the quantity over the solved cells with a value.
+    /// The (min, max) of the shown layer's values over the solved cells.
     pub fn range(&self) -> Option<(f64, f64)> {
         let vals = self
             .cells
             .iter()
             .flatten()
-            .filter_map(|c| self.quantity.of(c).filter(|_| c.best.is_some()));
+            .filter_map(|c| self.value_in(self.layer, c));
         vals.fold(None, |acc, v| match acc {
             None => Some((v, v)),
             Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
         })
     }
 
-    /// What a cell shows on the map.
-    pub fn mark(&self, i: usize, j: usize) -> Mark {
+    /// What a cell shows on the map, on the scale `range` (from [`ScanView::range`], computed
+    /// once per frame: it looks at every cell).
+    pub fn mark(&self, i: usize, j: usize, range: Option<(f64, f64)>) -> Mark {
         let Some(c) = self.cell(i, j) else {
             return Mark::Pending;
         };
-        match (
-            self.quantity.of(c).filter(|_| c.best.is_some()),
-            self.range(),
-        ) {
+        match (self.value_in(self.layer, c), range) {
             (Some(v), Some((lo, hi))) => {
                 let x = if hi > lo { (v - lo) / (hi - lo) } else { 0.0 };
-                Mark::Value(((x * BINS as f64) as usize).min(BINS - 1))
+                Mark::Value(
+                    ((x * BINS as f64) as usize).min(BINS - 1),
+                    x.clamp(0.0, 1.0),
+                )
             }
+            // A usable cell whose quantity is undefined here (v∞ at a fixed point, no
+            // Keplerian solution): not a failure of the solve.
+            _ if c.best.is_some() => Mark::Undefined,
             _ => match c.failure() {
                 Some(CellStatus::Impact) => Mark::Impact,
                 Some(CellStatus::NotConverged) | Some(CellStatus::WrongFamily) => {
@@ -168,12 +261,14 @@ impl ScanView {
 }
 
 /// What a cell of the map shows.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Mark {
     /// Not solved yet.
     Pending,
-    /// A value, in bin 0 (lowest) to [`BINS`] - 1.
-    Value(usize),
+    /// A value: its bin, 0 (lowest) to [`BINS`] - 1, and where it lies on the scale (0-1).
+    Value(usize, f64),
+    /// Solved, but the quantity is undefined at this cell in this layer.
+    Undefined,
     /// No usable variant: one arrived through the body.
     Impact,
     /// No usable variant: not converged or in another family.
@@ -183,14 +278,15 @@ pub enum Mark {
 }
 
 impl Mark {
-    /// Its characters (two per cell), readable without colour.
-    pub fn glyph(self) -> String {
+    /// Its character, readable without colour (the map draws it twice per cell).
+    pub fn glyph(self) -> char {
         match self {
-            Mark::Pending => "  ".into(),
-            Mark::Value(b) => format!("{b}{b}"),
-            Mark::Impact => "xx".into(),
-            Mark::NotConverged => "··".into(),
-            Mark::NoTransfer => "--".into(),
+            Mark::Pending => ' ',
+            Mark::Value(b, _) => char::from(b'0' + b.min(9) as u8),
+            Mark::Undefined => '~',
+            Mark::Impact => 'x',
+            Mark::NotConverged => '·',
+            Mark::NoTransfer => '-',
         }
     }
 }

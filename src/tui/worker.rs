@@ -50,11 +50,14 @@ pub enum Job {
     /// Run the benchmark one revolution count at a time (so it can be cancelled between them).
     Bench { config: bench::Config },
     /// Scan leg `leg` (0-based) of `scenario` over `grid` (the library's porkchop scan, in
-    /// parallel), streaming each cell as it finishes.
+    /// parallel), streaming each cell as it finishes; with `kepler`, each variant's Keplerian
+    /// solution too (the library's, per cell), for the view's Keplerian and J2 − Keplerian
+    /// layers.
     Scan {
         scenario: Box<Scenario>,
         leg: usize,
         grid: ScanGrid,
+        kepler: bool,
     },
 }
 
@@ -305,22 +308,22 @@ pub fn run_job(
             scenario,
             leg,
             grid,
-        } => run_scan(id, scenario, *leg, grid, cancel, library, send),
+            kepler,
+        } => run_scan(id, (scenario, *leg, grid, *kepler), cancel, library, send),
     }
 }
 
 /// A scan job: the library's parallel scan on a thread of its own, its cells passed on
-/// through `send` as they finish (so a cancel or a closed sink stops it between cells).
+/// through `send` as they finish (so a cancel or a closed sink stops it between cells). The
+/// job is [`Job::Scan`]'s scenario, leg, grid and Keplerian flag.
 fn run_scan(
     id: JobId,
-    scenario: &Scenario,
-    leg: usize,
-    grid: &ScanGrid,
+    (scenario, leg, grid, kepler): (&Scenario, usize, &ScanGrid, bool),
     cancel: &AtomicBool,
     library: &ModelLibrary,
     send: &dyn Fn(WorkerMsg) -> bool,
 ) -> bool {
-    let problem = match scenario.plan().map_err(|e| e.to_string()).and_then(|plan| {
+    let mut problem = match scenario.plan().map_err(|e| e.to_string()).and_then(|plan| {
         ScanProblem::from_plan(scenario, &plan, leg, library).map_err(|e| e.to_string())
     }) {
         Ok(p) => p,
@@ -329,6 +332,7 @@ fn run_scan(
             return false;
         }
     };
+    problem.kepler = kepler;
     let model = library.get(&problem.body.name).map(|e| &e.guess);
     let total = grid.cells();
     let (tx, rx) = channel::<Cell>();
