@@ -529,7 +529,15 @@ fn random_line(rng: &mut Rng) -> Vec<u8> {
         let required = ["body", "r0", "rf", "tof", "revs"].contains(&key);
         // A custom body's constants are rare, so most lines still name a body.
         let custom = ["mu", "radius", "j2"].contains(&key);
-        if rng.below(20) >= if required { 19 } else if custom { 2 } else { 6 } {
+        if rng.below(20)
+            >= if required {
+                19
+            } else if custom {
+                2
+            } else {
+                6
+            }
+        {
             continue;
         }
         let value = if rng.below(8) == 0 {

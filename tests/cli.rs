@@ -514,7 +514,12 @@ fn samples_train_models_validate_round_trip_through_the_cli() {
     // The body's own model first (the trained one), then the universal model.
     let own = &j["models"][0];
     assert_eq!(own["name"], "earth");
-    assert!(own["source"].as_str().unwrap().contains("earth.safetensors"));
+    assert!(
+        own["source"]
+            .as_str()
+            .unwrap()
+            .contains("earth.safetensors")
+    );
     assert_eq!(j["serving"]["reason"], "own_model");
     let rows = own["rows"].as_array().unwrap();
     assert!(rows[0]["revs"].is_null() && rows[0]["count"].as_u64().unwrap() > 0);

@@ -25,7 +25,8 @@ pub struct Args {
     /// Sample file from `j2lambert samples`; generated when absent.
     #[arg(long)]
     pub samples: Option<PathBuf>,
-    /// Samples to generate when --samples is absent (default: 200000 for Jupiter, 100000 otherwise).
+    /// Samples to generate when --samples is absent (default: 200000 for Jupiter, 600000 for
+    /// any, 100000 otherwise).
     #[arg(long)]
     pub count: Option<usize>,
     /// Output directory; writes <body>.safetensors and <body>.json.
@@ -44,7 +45,7 @@ pub struct Args {
     /// Hidden-layer activation (tanh or relu).
     #[arg(long, default_value = "tanh")]
     pub activation: Activation,
-    /// Training epochs (default: 200; with --sweep, 100 per run, so that the paper's 18-run
+    /// Training epochs (default: 200, 400 for any; with --sweep, 100 per run, so that the paper's 18-run
     /// Table 4 sweep on Jupiter's default 200,000 samples takes about half an hour on 2 cores).
     #[arg(long)]
     pub epochs: Option<usize>,
@@ -94,8 +95,11 @@ pub struct Args {
     pub ranges: RangeArgs,
 }
 
-/// Samples `train --body any` generates when --count is not given.
-pub const UNIVERSAL_COUNT: usize = 1_000_000;
+/// Samples `train --body any` generates when --count is not given (the shipped model's).
+pub const UNIVERSAL_COUNT: usize = 600_000;
+/// Epochs of `train --body any` when --epochs is not given (the shipped model's: at 200 its
+/// validation loss was still falling).
+pub const UNIVERSAL_EPOCHS: usize = 400;
 
 /// Epochs of one training run when --epochs is not given.
 pub const EPOCHS: usize = 200;
@@ -202,9 +206,13 @@ pub fn run(args: &Args) -> CmdResult {
             activation: args.activation,
         },
         options: TrainOptions {
-            epochs: args
-                .epochs
-                .unwrap_or(if spec.is_some() { SWEEP_EPOCHS } else { EPOCHS }),
+            epochs: args.epochs.unwrap_or(if spec.is_some() {
+                SWEEP_EPOCHS
+            } else if universal {
+                UNIVERSAL_EPOCHS
+            } else {
+                EPOCHS
+            }),
             batch_size: args.batch,
             learning_rate: args.lr,
             validation_fraction: args.validation,

@@ -141,12 +141,21 @@ pub fn comparison_table(rows: &[Comparison], names: &[String], markdown: bool) -
         "n".into(),
         "kep dv med".into(),
         "kep mean m.".into(),
+        "kep miss".into(),
     ];
     for n in names {
         head.push(format!("{n} med"));
         head.push("x kep".into());
         head.push(format!("{n} mean m."));
         head.push("x kep".into());
+        head.push(format!("{n} miss"));
+    }
+    // With two models (own, then universal): the universal one's improvement factors as a
+    // share of the own model's.
+    let shares = names.len() == 2;
+    if shares {
+        head.push("share med".into());
+        head.push("share mean".into());
     }
     let ratio = |a: f64, b: f64| {
         if b > 0.0 {
@@ -163,12 +172,20 @@ pub fn comparison_table(rows: &[Comparison], names: &[String], markdown: bool) -
                 r.count.to_string(),
                 format!("{:.3}", 1e3 * r.kepler.dv_median_km_s),
                 format!("{:.2}", 1e3 * r.kepler.dv_mean_matched_km_s),
+                format!("{:.0}", r.kepler.miss_median_km),
             ];
             for m in &r.models {
                 c.push(format!("{:.4}", 1e3 * m.dv_median_km_s));
                 c.push(ratio(r.kepler.dv_median_km_s, m.dv_median_km_s));
                 c.push(format!("{:.3}", 1e3 * m.dv_mean_matched_km_s));
                 c.push(ratio(r.kepler.dv_mean_matched_km_s, m.dv_mean_matched_km_s));
+                c.push(format!("{:.1}", m.miss_median_km));
+            }
+            if shares {
+                // (kep / any) / (kep / own) = own / any.
+                let (own, any) = (&r.models[0], &r.models[1]);
+                c.push(ratio(own.dv_median_km_s, any.dv_median_km_s));
+                c.push(ratio(own.dv_mean_matched_km_s, any.dv_mean_matched_km_s));
             }
             c
         })
@@ -203,7 +220,8 @@ pub fn comparison_table(rows: &[Comparison], names: &[String], markdown: bool) -
         }
         lines.push(
             "velocity errors in m/s; 'x kep': the Keplerian guess's error over the model's; \
-             'mean m.': mean over the family-matched samples"
+             'mean m.': mean over the family-matched samples; 'miss': median terminal miss, km; \
+             'share': the second model's 'x kep' over the first's"
                 .to_string(),
         );
     }

@@ -149,13 +149,17 @@ impl ModelLibrary {
     }
 
     /// The model that serves `body`, and why: its own model (same name and constants) unless
-    /// the universal model's metadata lists the body in `preferred_for` (set from `validate`
-    /// measurements); otherwise the universal model; `None` when neither exists.
+    /// that is the built-in one and the universal model's metadata lists the body in
+    /// `preferred_for` (set from `validate` measurements); otherwise the universal model;
+    /// `None` when neither exists.
     pub fn choose(&self, body: &Body) -> Option<ModelChoice<'_>> {
         let own = self.get(&body.name).filter(|e| !e.guess.is_universal());
         let own_fits = own.filter(|e| e.guess.matches_body(body));
         let universal = self.universal();
-        let preferred = universal.is_some_and(|u| preferred_for(u).iter().any(|n| *n == body.name));
+        // The measurement behind `preferred_for` was against the built-in model: a model of
+        // the body's own from a file (trained by the user) is used as given.
+        let preferred = universal.is_some_and(|u| preferred_for(u).iter().any(|n| *n == body.name))
+            && own_fits.is_some_and(|e| e.source == ModelSource::Builtin);
         let (entry, reason) = match (own_fits, universal) {
             (Some(_), Some(u)) if preferred => (u, ChoiceReason::MeasuredBetter),
             (Some(e), _) => (e, ChoiceReason::OwnModel),

@@ -328,7 +328,12 @@ fn body_rows(library: &ModelLibrary) -> Vec<(Body, Option<usize>)> {
     let mut rows: Vec<(Body, Option<usize>)> = Body::all_builtin()
         .into_iter()
         .map(|b| {
-            let entry = library.entries.iter().position(|e| e.name == b.name);
+            // The model that serves the body (its own, or the universal one).
+            let name = library.choose(&b).map(|c| c.entry.name.clone());
+            let entry = library
+                .entries
+                .iter()
+                .position(|e| Some(&e.name) == name.as_ref());
             (b, entry)
         })
         .collect();

@@ -15,11 +15,16 @@ pub fn draw(f: &mut Frame, app: &App, area: Rect) -> Option<Rows> {
     let title = Line::from(vec![
         Span::styled(" Bodies ", t.title()),
         Span::styled(
-            format!(
-                "{} bodies, {} models ",
-                app.bodies.len(),
-                app.library.entries.len()
-            ),
+            {
+                let lib = &app.library;
+                let universal = lib.universal().is_some();
+                format!(
+                    "{} bodies, {} models{} ",
+                    app.bodies.len(),
+                    lib.entries.len() - usize::from(universal),
+                    if universal { " + universal" } else { "" }
+                )
+            },
             t.dim(),
         ),
     ]);
