@@ -228,8 +228,37 @@ fn rtn(r0: &Vector3<f64>, v: &Vector3<f64>) -> [Vector3<f64>; 3] {
     [r_hat, t_hat, n_hat]
 }
 
+impl SampleForm {
+    /// Whether the form uses the two-body linearised correction ([`linear_correction`]).
+    pub fn uses_linear_correction(self) -> bool {
+        matches!(self, SampleForm::Dv2Lin | SampleForm::Dv2Any)
+    }
+}
+
+/// [`linear_correction`] when `form` uses it (zero otherwise: it is not read).
+pub fn form_linear_correction(form: SampleForm, body: &Body, ctx: &GuessContext) -> Vector3<f64> {
+    if form.uses_linear_correction() {
+        linear_correction(body, ctx)
+    } else {
+        Vector3::zeros()
+    }
+}
+
 /// The raw (unstandardised) network inputs of `ctx` in `form`, written into `out`.
 pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mut [f64]) {
+    let lin = form_linear_correction(form, body, ctx);
+    encode_inputs_with(form, body, ctx, &lin, out)
+}
+
+/// [`encode_inputs`] given the form's linearised correction `lin` (from
+/// [`form_linear_correction`]), so that a guess computes it once for inputs and outputs.
+pub fn encode_inputs_with(
+    form: SampleForm,
+    body: &Body,
+    ctx: &GuessContext,
+    lin: &Vector3<f64>,
+    out: &mut [f64],
+) {
     match form {
         SampleForm::Dv2Sph => {
             let phi = ctx.r0.y.atan2(ctx.r0.x);
@@ -244,7 +273,6 @@ pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mu
         }
         SampleForm::Dv2Lin => {
             encode_inputs(SampleForm::Dv2Rtn, body, ctx, &mut out[..11]);
-            let lin = linear_correction(body, ctx);
             let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
             for (k, u) in [r_hat, t_hat, n_hat].iter().enumerate() {
                 out[11 + k] = (lin.dot(u) / DV_SCALE_KM_S).asinh();
@@ -253,7 +281,6 @@ pub fn encode_inputs(form: SampleForm, body: &Body, ctx: &GuessContext, out: &mu
         SampleForm::Dv2Any => {
             encode_inputs(SampleForm::Dv2Rtn, body, ctx, &mut out[..11]);
             let (drf_scale, dv_scale) = any_scales(body);
-            let lin = linear_correction(body, ctx);
             let frame = rtn(&ctx.r0, &ctx.v_d);
             for (k, u) in frame.iter().enumerate() {
                 out[7 + k] = (ctx.drf.dot(u) / drf_scale).asinh();
@@ -340,16 +367,26 @@ pub fn decode_outputs(
     ctx: &GuessContext,
     out: &[f64; 3],
 ) -> Vector3<f64> {
+    let lin = form_linear_correction(form, body, ctx);
+    decode_outputs_with(form, body, ctx, &lin, out)
+}
+
+/// [`decode_outputs`] given the form's linearised correction (see [`encode_inputs_with`]).
+pub fn decode_outputs_with(
+    form: SampleForm,
+    body: &Body,
+    ctx: &GuessContext,
+    lin: &Vector3<f64>,
+    out: &[f64; 3],
+) -> Vector3<f64> {
     match form {
-        SampleForm::Dv2Lin => {
-            linear_correction(body, ctx) + decode_outputs(SampleForm::Dv2Rtn, body, ctx, out)
-        }
+        SampleForm::Dv2Lin => lin + decode_outputs(SampleForm::Dv2Rtn, body, ctx, out),
         SampleForm::Dv2Any => {
             let (_, dv_scale) = any_scales(body);
             let limit = (MAX_DV_KM_S / dv_scale).asinh();
             let c = out.map(|o| o.clamp(-limit, limit).sinh() * dv_scale);
             let [r_hat, t_hat, n_hat] = rtn(&ctx.r0, &ctx.v_d);
-            linear_correction(body, ctx) + r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
+            lin + r_hat * c[0] + t_hat * c[1] + n_hat * c[2]
         }
         SampleForm::Dv2Sph => {
             let phi = ctx.r0.y.atan2(ctx.r0.x);

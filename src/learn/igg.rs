@@ -7,7 +7,8 @@
 
 use super::LearnError;
 use super::features::{
-    GuessContext, MAX_DV_KM_S, SampleForm, decode_outputs, encode_inputs, inputs_finite,
+    GuessContext, MAX_DV_KM_S, SampleForm, decode_outputs_with, encode_inputs_with,
+    form_linear_correction, inputs_finite,
 };
 use super::model_file::Model;
 use super::ranges::SampleRanges;
@@ -121,13 +122,14 @@ impl GuessModel {
         };
         let mut x = [0.0; 16];
         let n = self.form.inputs();
-        encode_inputs(self.form, body, ctx, &mut x[..n]);
+        let lin = form_linear_correction(self.form, body, ctx);
+        encode_inputs_with(self.form, body, ctx, &lin, &mut x[..n]);
         if !inputs_finite(&x[..n]) {
             return None;
         }
         let mut y = [0.0; 3];
         self.model.predict(&x[..n], &mut y);
-        let dv = decode_outputs(self.form, body, ctx, &y);
+        let dv = decode_outputs_with(self.form, body, ctx, &lin, &y);
         (dv.iter().all(|c| c.is_finite()) && dv.norm() <= MAX_DV_KM_S).then_some(dv)
     }
 
