@@ -238,7 +238,8 @@ fn a_leg_outside_the_universal_box_starts_from_the_keplerian_guess_and_says_why(
         "dnn",
         "--json",
     ]);
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect(&stderr(&out));
+    let j: serde_json::Value =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{}", stderr(&out)));
     let text = j.to_string();
     assert!(
         text.contains("outside the universal network") && text.contains("0.02"),
@@ -357,7 +358,8 @@ fn batch_lines_may_carry_a_custom_body() {
 #[test]
 fn models_says_which_model_serves_which_body() {
     let out = j2l(&["models", "--json"]);
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect(&stderr(&out));
+    let j: serde_json::Value =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{}", stderr(&out)));
     let serving = j["serving"].as_array().unwrap();
     assert_eq!(serving.len(), 7);
     assert_eq!(serving[0]["body"], "jupiter");
@@ -379,7 +381,8 @@ fn validate_compares_the_universal_model_for_a_custom_body() {
         "validate", "--mu", "869.6", "--radius", "1188.3", "--j2", "0.005", "--count", "40",
         "--json",
     ]);
-    let j: serde_json::Value = serde_json::from_slice(&out.stdout).expect(&stderr(&out));
+    let j: serde_json::Value =
+        serde_json::from_slice(&out.stdout).unwrap_or_else(|_| panic!("{}", stderr(&out)));
     assert_eq!(j["models"].as_array().unwrap().len(), 1);
     assert_eq!(j["models"][0]["universal"], true);
     assert_eq!(j["serving"]["reason"], "no_own_model");

@@ -158,7 +158,7 @@ impl ModelLibrary {
         let universal = self.universal();
         // The measurement behind `preferred_for` was against the built-in model: a model of
         // the body's own from a file (trained by the user) is used as given.
-        let preferred = universal.is_some_and(|u| preferred_for(u).iter().any(|n| *n == body.name))
+        let preferred = universal.is_some_and(|u| preferred_for(u).contains(&body.name))
             && own_fits.is_some_and(|e| e.source == ModelSource::Builtin);
         let (entry, reason) = match (own_fits, universal) {
             (Some(_), Some(u)) if preferred => (u, ChoiceReason::MeasuredBetter),
