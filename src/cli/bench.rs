@@ -341,6 +341,10 @@ pub fn run(args: &Args) -> CmdResult {
         return run_monte_carlo(args, body, &c.0, &pool, model, &ranges, entry.is_some());
     }
     let model_line = match entry {
+        Some(e) if e.guess.is_universal() => format!(
+            "model {} ({}, the universal one); orbits in {}'s default ranges\n",
+            e.name, e.source, body.name
+        ),
         Some(e) => format!(
             "model {} ({}); orbits in its sample ranges\n",
             e.name, e.source

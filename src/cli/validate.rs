@@ -168,7 +168,11 @@ pub fn comparison_table(rows: &[Comparison], names: &[String], markdown: bool) -
         .iter()
         .map(|r| {
             let mut c = vec![
-                r.revs.map_or("all".to_string(), |n| n.to_string()),
+                match (r.revs, r.up_to) {
+                    (Some(n), _) => n.to_string(),
+                    (None, Some(m)) => format!("0-{m}"),
+                    (None, None) => "all".to_string(),
+                },
                 r.count.to_string(),
                 format!("{:.3}", 1e3 * r.kepler.dv_median_km_s),
                 format!("{:.2}", 1e3 * r.kepler.dv_mean_matched_km_s),

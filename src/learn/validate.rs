@@ -240,6 +240,10 @@ pub fn validate_model_for(
     (rows, failed)
 }
 
+/// The revolution counts of [`compare_models`]'s second group, N 0..=10: the range of the
+/// per-body models' training sets.
+pub const COMPARED_UP_TO: u32 = 10;
+
 /// One guess's accuracy over a group of samples, for [`compare_models`].
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct GuessSummary {
@@ -265,10 +269,13 @@ impl GuessSummary {
 }
 
 /// The Keplerian guess and each model on the same samples: one group over every revolution
-/// count (`revs: None`), then one per N.
+/// count (`revs: None`), one over N 0..=[`COMPARED_UP_TO`] (`revs: None`, `up_to` set), then one
+/// per N.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Comparison {
     pub revs: Option<u32>,
+    /// With `revs: None`: the group is N 0..=up_to.
+    pub up_to: Option<u32>,
     /// Samples in the group every model could evaluate.
     pub count: usize,
     pub matched: usize,
@@ -295,11 +302,12 @@ pub fn compare_models(
         .collect();
     let failed = samples.len() - usable.len();
     let case = |m: usize, i: usize| per_model[m][i].as_ref().expect("usable");
-    let group = |revs: Option<u32>| -> Option<Comparison> {
+    let group = |(revs, up_to): (Option<u32>, Option<u32>)| -> Option<Comparison> {
         let idx: Vec<usize> = usable
             .iter()
             .copied()
             .filter(|&i| revs.is_none_or(|n| samples[i].revs == n))
+            .filter(|&i| up_to.is_none_or(|n| samples[i].revs <= n))
             .collect();
         if models.is_empty() || idx.is_empty() {
             return None;
@@ -313,6 +321,7 @@ pub fn compare_models(
             .collect();
         Some(Comparison {
             revs,
+            up_to,
             count: idx.len(),
             matched: kep.iter().filter(|c| c.0).count(),
             kepler: GuessSummary::of(&kep),
@@ -331,8 +340,9 @@ pub fn compare_models(
         })
     };
     let max_rev = usable.iter().map(|&i| samples[i].revs).max().unwrap_or(0);
-    let rows = std::iter::once(None)
-        .chain((0..=max_rev).map(Some))
+    let rows = [(None, None), (None, Some(COMPARED_UP_TO))]
+        .into_iter()
+        .chain((0..=max_rev).map(|n| (Some(n), None)))
         .filter_map(group)
         .collect();
     (rows, failed)
