@@ -17,7 +17,7 @@ pub mod body;
 pub mod cli;
 /// J2 acceleration, DOP853 integration, propagation with the state-transition matrix.
 pub mod dynamics;
-/// Errors and their causes as one line of text.
+/// Errors and their causes as one line of text; text cut to a width.
 pub mod error_text;
 /// Trajectory export of converged arcs: CCSDS OEM 2.0 and CSV ephemerides.
 pub mod export;

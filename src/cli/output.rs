@@ -39,16 +39,7 @@ pub fn text_width() -> usize {
         .unwrap_or(80)
 }
 
-/// `s` cut to `n` characters, its last one an ellipsis when it was longer.
-pub fn ellipsis(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        let mut out: String = s.chars().take(n.saturating_sub(1)).collect();
-        out.push('…');
-        out
-    }
-}
+pub use crate::error_text::ellipsis;
 
 /// `[x, y, z]` with a fixed number of decimals, for human-readable tables.
 pub fn fmt_vec(v: &Vector3<f64>, decimals: usize) -> String {

@@ -356,15 +356,7 @@ fn draw_confirm(f: &mut Frame, app: &App, title: &str, text: &str, area: Rect) {
 }
 
 /// `s` cut to `n` characters with an ellipsis.
-pub fn truncate(s: &str, n: usize) -> String {
-    if s.chars().count() <= n {
-        s.to_string()
-    } else {
-        let mut out: String = s.chars().take(n.saturating_sub(1)).collect();
-        out.push('…');
-        out
-    }
-}
+pub use crate::error_text::ellipsis as truncate;
 
 /// A number in engineering-friendly scientific form: `1.2e-3`, `inf`.
 pub fn sci(x: f64) -> String {
