@@ -11,7 +11,7 @@ use crate::dynamics::PropagationOptions;
 use crate::learn::library::LibraryEntry;
 use crate::learn::ranges::SampleRanges;
 use crate::learn::samples::generate_range;
-use crate::learn::validate::{Comparison, ValidationRow, compare_models, validate_model_for};
+use crate::learn::validate::{Comparison, ValidationRow, validate_models};
 
 /// Arguments of `j2lambert validate`.
 #[derive(clap::Args, Debug)]
@@ -70,13 +70,14 @@ pub fn run(args: &Args) -> CmdResult {
         pool.install(|| generate_range(&body, &ranges, args.seed, 0, args.count, &opts))?;
     let entries: Vec<_> = own.into_iter().chain(universal).collect();
     let chosen = lib.choose(&body);
-    let mut reports = Vec::new();
-    for e in &entries {
-        let (rows, failed) = pool.install(|| validate_model_for(&e.guess, &body, &samples, &opts));
-        reports.push((e, rows, failed));
-    }
     let models: Vec<_> = entries.iter().map(|e| &e.guess).collect();
-    let (comparison, left_out) = pool.install(|| compare_models(&models, &body, &samples, &opts));
+    let (rows, comparison, left_out) =
+        pool.install(|| validate_models(&models, &body, &samples, &opts));
+    let reports: Vec<_> = entries
+        .iter()
+        .zip(rows)
+        .map(|(e, (rows, failed))| (e, rows, failed))
+        .collect();
     let label = |e: &LibraryEntry| {
         if e.guess.is_universal() {
             "universal".to_string()

@@ -224,7 +224,11 @@ pub fn validate_model_for(
     samples: &[Sample],
     opts: &PropagationOptions,
 ) -> (Vec<ValidationRow>, usize) {
-    let cases = cases_of(model, body, samples, opts);
+    rows_of(cases_of(model, body, samples, opts))
+}
+
+/// The validation rows of one model's cases, and how many samples it could not evaluate.
+fn rows_of(cases: Vec<Option<Case>>) -> ModelRows {
     let failed = cases.iter().filter(|c| c.is_none()).count();
     let cases: Vec<Case> = cases.into_iter().flatten().collect();
     let all: Vec<&Case> = cases.iter().collect();
@@ -297,6 +301,30 @@ pub fn compare_models(
         .iter()
         .map(|m| cases_of(m, body, samples, opts))
         .collect();
+    compare_cases(&per_model, samples)
+}
+
+/// One model's validation rows and the number of samples it could not evaluate.
+pub type ModelRows = (Vec<ValidationRow>, usize);
+
+/// Each model's [`validate_model_for`] rows, and [`compare_models`]' comparison, from one
+/// evaluation of every model on every sample.
+pub fn validate_models(
+    models: &[&GuessModel],
+    body: &Body,
+    samples: &[Sample],
+    opts: &PropagationOptions,
+) -> (Vec<ModelRows>, Vec<Comparison>, usize) {
+    let per_model: Vec<Vec<Option<Case>>> = models
+        .iter()
+        .map(|m| cases_of(m, body, samples, opts))
+        .collect();
+    let (comparison, left_out) = compare_cases(&per_model, samples);
+    let reports = per_model.into_iter().map(rows_of).collect();
+    (reports, comparison, left_out)
+}
+
+fn compare_cases(per_model: &[Vec<Option<Case>>], samples: &[Sample]) -> (Vec<Comparison>, usize) {
     let usable: Vec<usize> = (0..samples.len())
         .filter(|&i| per_model.iter().all(|c| c[i].is_some()))
         .collect();
@@ -309,7 +337,7 @@ pub fn compare_models(
             .filter(|&i| revs.is_none_or(|n| samples[i].revs == n))
             .filter(|&i| up_to.is_none_or(|n| samples[i].revs <= n))
             .collect();
-        if models.is_empty() || idx.is_empty() {
+        if per_model.is_empty() || idx.is_empty() {
             return None;
         }
         let kep: Vec<(bool, f64, f64)> = idx
@@ -325,7 +353,7 @@ pub fn compare_models(
             count: idx.len(),
             matched: kep.iter().filter(|c| c.0).count(),
             kepler: GuessSummary::of(&kep),
-            models: (0..models.len())
+            models: (0..per_model.len())
                 .map(|m| {
                     let net: Vec<(bool, f64, f64)> = idx
                         .iter()
