@@ -96,14 +96,24 @@ fn guess(c: &mut Criterion) {
         drf: j2lambert::Vector3::new(800.0, -1500.0, 120.0),
         tof_s: 2.0e6,
     };
-    // The two-body sensitivity behind both forms' linearised correction (central differences:
-    // six Kepler solves), the part of a guess that is not the network.
+    // The two-body sensitivity behind both forms' linearised correction: the closed form a
+    // guess uses (one Kepler solve), and central differences (six) for comparison.
     let mu = j2lambert::Body::builtin("jupiter")
         .expect("built in")
         .mu_km3_s2;
-    c.bench_function("two_body_sensitivity_central_differences", |b| {
+    c.bench_function("two_body_sensitivity_closed_form", |b| {
         b.iter(|| {
             j2lambert::kepler::position_velocity_sensitivity(
+                mu,
+                black_box(&ctx.r0),
+                black_box(&ctx.v_d),
+                ctx.tof_s,
+            )
+        })
+    });
+    c.bench_function("two_body_sensitivity_central_differences", |b| {
+        b.iter(|| {
+            j2lambert::kepler::sensitivity::central_differences(
                 mu,
                 black_box(&ctx.r0),
                 black_box(&ctx.v_d),

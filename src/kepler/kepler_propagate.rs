@@ -153,7 +153,7 @@ fn propagate_split(
     depth: u32,
 ) -> Result<(Vector3<f64>, Vector3<f64>), KeplerError> {
     match kepler_step(mu, r0, v0, dt) {
-        Ok((r, v, noise)) if noise <= SPLIT_NOISE || depth >= MAX_DEPTH => Ok((r, v)),
+        Ok(s) if s.noise <= SPLIT_NOISE || depth >= MAX_DEPTH => Ok((s.r, s.v)),
         Err(e) if depth >= MAX_DEPTH => Err(e),
         _ => {
             let (r1, v1) = propagate_split(mu, r0, v0, 0.5 * dt, depth + 1)?;
@@ -162,15 +162,40 @@ fn propagate_split(
     }
 }
 
-/// Solves the universal Kepler equation once; returns (r, v, relative rounding noise of F).
-fn kepler_step(
+/// One solve of the universal Kepler equation.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct KeplerStep {
+    pub r: Vector3<f64>,
+    pub v: Vector3<f64>,
+    /// Relative rounding noise of the Kepler equation at the root (above [`SPLIT_NOISE`],
+    /// [`propagate_kepler`] splits the step).
+    pub noise: f64,
+    /// The universal anomaly over the whole step, km^0.5, including the whole periods that
+    /// the solve itself removes.
+    pub chi: f64,
+    /// 1/a, 1/km.
+    pub alpha: f64,
+}
+
+/// The noise above which a single [`kepler_step`] is not trusted.
+pub(crate) const STEP_NOISE_LIMIT: f64 = SPLIT_NOISE;
+
+/// Solves the universal Kepler equation once over the whole step.
+pub(crate) fn kepler_step(
     mu: f64,
     r0: &Vector3<f64>,
     v0: &Vector3<f64>,
     dt_s: f64,
-) -> Result<(Vector3<f64>, Vector3<f64>, f64), KeplerError> {
+) -> Result<KeplerStep, KeplerError> {
+    let unmoved = |alpha| KeplerStep {
+        r: *r0,
+        v: *v0,
+        noise: 0.0,
+        chi: 0.0,
+        alpha,
+    };
     if dt_s == 0.0 {
-        return Ok((*r0, *v0, 0.0));
+        return Ok(unmoved(2.0 / r0.norm() - v0.norm_squared() / mu));
     }
     let sqmu = mu.sqrt();
     let r0n = r0.norm();
@@ -181,15 +206,19 @@ fn kepler_step(
 
     // Reduce the time step modulo the period for ellipses.
     let mut dt = dt_s;
+    let mut periods = 0.0;
     if alpha > 0.0 {
         let period = std::f64::consts::TAU / (sqmu * alpha * alpha.sqrt());
         if period.is_finite() && dt.abs() > 0.5 * period {
-            dt -= period * (dt / period).round();
+            periods = (dt / period).round();
+            dt -= period * periods;
         }
     }
     let target = sqmu * dt;
     if target == 0.0 {
-        return Ok((*r0, *v0, 0.0));
+        let mut s = unmoved(alpha);
+        s.chi = periods * std::f64::consts::TAU / alpha.sqrt();
+        return Ok(s);
     }
 
     // Initial guess (Vallado, Algorithm 8).
@@ -300,7 +329,17 @@ fn kepler_step(
             residual,
         });
     }
-    Ok((r, v, noise_ratio))
+    Ok(KeplerStep {
+        r,
+        v,
+        noise: noise_ratio,
+        chi: if periods == 0.0 {
+            chi
+        } else {
+            chi + periods * std::f64::consts::TAU / alpha.sqrt()
+        },
+        alpha,
+    })
 }
 
 #[cfg(test)]

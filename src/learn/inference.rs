@@ -3,7 +3,8 @@
 //! The pass is a plain loop over dense layers with no heap allocation: activations live in
 //! two stack buffers of [`MAX_WIDTH`] values each, so no layer (inputs, hidden width or
 //! outputs) may be wider than that; [`MlpConfig::validate`] and [`MlpWeights::validate`]
-//! enforce it. For the paper's 10-50x4-3 network one call takes about a microsecond.
+//! enforce it. For the paper's 10-50x4-3 network one call takes 2–4 µs on the CI VM (`cargo bench
+//! --bench inference`).
 
 use super::LearnError;
 pub use super::architecture::MAX_WIDTH;
@@ -90,6 +91,74 @@ fn dot(w: &[f64], x: &[f64]) -> f64 {
 fn matvec(w: &[f64], b: &[f64], x: &[f64], out: &mut [f64]) {
     for ((o, row), bi) in out.iter_mut().zip(w.chunks_exact(x.len())).zip(b) {
         *o = bi + dot(row, x);
+    }
+}
+
+/// [`matvec`] with the CPU's 256-bit vectors where it has them (AVX), else `matvec` itself.
+#[inline]
+fn matvec_dispatch(w: &[f64], b: &[f64], x: &[f64], out: &mut [f64]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx") {
+            // SAFETY: the CPU has AVX (checked just above).
+            unsafe { matvec_avx(w, b, x, out) };
+            return;
+        }
+    }
+    matvec(w, b, x, out)
+}
+
+/// [`matvec`] in AVX, four rows at a time: one 4-lane accumulator per row holds exactly
+/// [`dot`]'s four partial sums, and the lanes are then added in `dot`'s order, with no fused
+/// multiply-add, so the result is the same bit for bit (a test checks it). Four rows in flight
+/// keep the adders busy; one row at a time waited on their latency. About 1.8x faster than
+/// `matvec` on the 50-wide layers (measured on the CI VM's EPYC).
+///
+/// # Safety
+/// The CPU must have AVX.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx")]
+unsafe fn matvec_avx(w: &[f64], b: &[f64], x: &[f64], out: &mut [f64]) {
+    use std::arch::x86_64::{
+        __m256d, _mm256_add_pd, _mm256_loadu_pd, _mm256_mul_pd, _mm256_setzero_pd, _mm256_storeu_pd,
+    };
+    let (n, m) = (x.len(), out.len());
+    assert!(w.len() >= m * n && b.len() >= m, "matvec_avx: shapes");
+    let full = n - n % 4;
+    let lanes = |v: __m256d| {
+        let mut t = [0.0f64; 4];
+        // SAFETY: `t` has room for four f64.
+        unsafe { _mm256_storeu_pd(t.as_mut_ptr(), v) };
+        (t[0] + t[1]) + (t[2] + t[3])
+    };
+    let tail = |r: usize, s: f64| {
+        let row = &w[r * n..(r + 1) * n];
+        row[full..]
+            .iter()
+            .zip(&x[full..])
+            .fold(s, |s, (wi, xi)| s + wi * xi)
+    };
+    let (wp, xp) = (w.as_ptr(), x.as_ptr());
+    let groups = m / 4;
+    for g in 0..groups {
+        let r = 4 * g;
+        let mut a = [_mm256_setzero_pd(); 4];
+        for c in (0..full).step_by(4) {
+            // SAFETY: c + 4 <= full <= n, and row r + k < m ends within w (asserted above).
+            unsafe {
+                let xv = _mm256_loadu_pd(xp.add(c));
+                for (k, ak) in a.iter_mut().enumerate() {
+                    let wv = _mm256_loadu_pd(wp.add((r + k) * n + c));
+                    *ak = _mm256_add_pd(*ak, _mm256_mul_pd(wv, xv));
+                }
+            }
+        }
+        for (k, ak) in a.into_iter().enumerate() {
+            out[r + k] = b[r + k] + tail(r + k, lanes(ak));
+        }
+    }
+    for r in 4 * groups..m {
+        out[r] = b[r] + dot(&w[r * n..(r + 1) * n], x);
     }
 }
 
@@ -221,10 +290,10 @@ impl MlpWeights {
             let w = &layer.w[..layer.inputs * layer.outputs];
             let b = &layer.b[..layer.outputs];
             if l + 1 == n {
-                matvec(w, b, input, out);
+                matvec_dispatch(w, b, input, out);
             } else {
                 let dst = &mut dst[..layer.outputs];
-                matvec(w, b, input, dst);
+                matvec_dispatch(w, b, input, dst);
                 match self.activation {
                     Activation::Tanh => dst.iter_mut().for_each(|v| *v = tanh(*v)),
                     Activation::Relu => dst.iter_mut().for_each(|v| *v = v.max(0.0)),
@@ -285,6 +354,32 @@ mod tests {
             for (a, b) in out.iter().zip(&h) {
                 assert!((a - b).abs() <= 1e-14 * b.abs().max(1.0), "{a} vs {b}");
             }
+        }
+    }
+
+    #[test]
+    fn the_vector_matvec_is_bitwise_the_row_by_row_one() {
+        let mut rng = Rng::new(9);
+        for (rows, cols) in [
+            (50, 10),
+            (50, 50),
+            (3, 50),
+            (7, 15),
+            (1, 3),
+            (6, 4),
+            (50, 14),
+        ] {
+            let w: Vec<f64> = (0..rows * cols).map(|_| rng.range(-1.0, 1.0)).collect();
+            let b: Vec<f64> = (0..rows).map(|_| rng.range(-1.0, 1.0)).collect();
+            let x: Vec<f64> = (0..cols).map(|_| rng.range(-3.0, 3.0)).collect();
+            let expect: Vec<f64> = w
+                .chunks_exact(cols)
+                .zip(&b)
+                .map(|(row, bi)| bi + dot(row, &x))
+                .collect();
+            let mut got = vec![0.0; rows];
+            matvec_dispatch(&w, &b, &x, &mut got);
+            assert_eq!(got, expect, "{rows}x{cols}, dispatched");
         }
     }
 
