@@ -312,8 +312,14 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         // After fast's own roads headed through the body, hl still runs (it found a Mars
         // N = 7 reference leg's solution above the surface), and J2 continuation only near
         // 180/360 degrees (where it found a random Saturn N = 15 leg's; elsewhere it cost fast
-        // 1-2x sn's time on the bench's other branches for nothing found).
-        None if hl_impact || (failed.status == Status::Impact && !degenerate) => {
+        // 1-2x sn's time on the bench's other branches for nothing found). After fast arrived
+        // on another family, no continuation either: it rescued none of 160 such solves on a
+        // six-body bench, and skipping it cut a porkchop scan's solve time by 23 %
+        // (docs/design/fast.md#continuation-after-wrong-family).
+        None if hl_impact
+            || (failed.status == Status::Impact && !degenerate)
+            || failed.status == Status::WrongFamily =>
+        {
             return spent(failed);
         }
         None => {
