@@ -50,16 +50,11 @@ fn encoded(body: &Body, s: &Sample) -> Vec<f64> {
     x
 }
 
-/// Columns 11..14 (the linearised correction) and the outputs (the residual after it) come
-/// from a central difference with a step of 1e-7 |v0|, which turns rounding into about 1e-8
-/// relative; every other column is within `rel`.
+/// Every column within `rel` (the linearised correction, columns 11..14, comes from the
+/// closed-form two-body sensitivity, so it scales to rounding like the others; with central
+/// differences it needed 1e-7).
 fn close(a: &[f64], b: &[f64], rel: f64) -> Result<(), String> {
     for (k, (x, y)) in a.iter().zip(b).enumerate() {
-        let rel = if k >= 11 && k != 14 {
-            rel.max(1e-7)
-        } else {
-            rel
-        };
         if (x - y).abs() > rel * (1.0 + x.abs().max(y.abs())) {
             return Err(format!("column {k}: {x} vs {y}"));
         }
