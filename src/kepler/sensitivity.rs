@@ -114,15 +114,17 @@ mod tests {
         let mut rng = Rng::new(11);
         let mut worst: f64 = 0.0;
         let mut checked = 0;
-        for case in 0..600 {
-            let r = rng.range(7.5e4, 2.0e6);
-            let dir = Vector3::new(
+        let unit = |rng: &mut Rng| {
+            Vector3::new(
                 rng.range(-1.0, 1.0),
                 rng.range(-1.0, 1.0),
                 rng.range(-1.0, 1.0),
             )
-            .normalize();
-            let r0 = dir * r;
+            .normalize()
+        };
+        for case in 0..600 {
+            let r = rng.range(7.5e4, 2.0e6);
+            let r0 = unit(&mut rng) * r;
             let vesc = (2.0 * mu / r).sqrt();
             // Speeds from deep ellipses through parabolic to hyperbolic.
             let speed = vesc
@@ -132,13 +134,7 @@ mod tests {
                     2 => rng.range(1.05, 2.0),
                     _ => rng.range(0.5, 0.8),
                 };
-            let vdir = Vector3::new(
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-                rng.range(-1.0, 1.0),
-            )
-            .normalize();
-            let v0 = vdir * speed;
+            let v0 = unit(&mut rng) * speed;
             let alpha = 2.0 / r - speed * speed / mu;
             let period = if alpha > 0.0 {
                 std::f64::consts::TAU / (mu.sqrt() * alpha.powf(1.5))
