@@ -108,10 +108,23 @@ pub fn stumpff(psi: f64) -> (f64, f64) {
     }
 }
 
+/// `dt_s` must be finite.
+pub(crate) fn check_dt(dt_s: f64) -> Result<(), KeplerError> {
+    if dt_s.is_finite() {
+        Ok(())
+    } else {
+        Err(KeplerError::Invalid {
+            field: "dt_s",
+            what: "finite (s)",
+            value: dt_s.to_string(),
+        })
+    }
+}
+
 const MAX_ITER: u32 = 200;
 /// A step whose universal Kepler equation carries rounding noise above this fraction of its
 /// target (cancelling terms) is split in two.
-const SPLIT_NOISE: f64 = 1e-12;
+pub(crate) const SPLIT_NOISE: f64 = 1e-12;
 /// Noise level still accepted when splitting is exhausted.
 const ACCEPT_NOISE: f64 = 1e-8;
 /// Maximum halving depth (at most 2^12 sub-steps).
@@ -133,13 +146,7 @@ pub fn propagate_kepler(
     check_mu(mu)?;
     check_vec("r0", r0, true)?;
     check_vec("v0", v0, false)?;
-    if !dt_s.is_finite() {
-        return Err(KeplerError::Invalid {
-            field: "dt_s",
-            what: "finite (s)",
-            value: dt_s.to_string(),
-        });
-    }
+    check_dt(dt_s)?;
     propagate_split(mu, r0, v0, dt_s, 0)
 }
 
@@ -176,9 +183,6 @@ pub(crate) struct KeplerStep {
     /// 1/a, 1/km.
     pub alpha: f64,
 }
-
-/// The noise above which a single [`kepler_step`] is not trusted.
-pub(crate) const STEP_NOISE_LIMIT: f64 = SPLIT_NOISE;
 
 /// Solves the universal Kepler equation once over the whole step.
 pub(crate) fn kepler_step(

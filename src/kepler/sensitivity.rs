@@ -9,7 +9,7 @@
 //! tests' check.
 
 use super::kepler_propagate::{
-    KeplerError, STEP_NOISE_LIMIT, check_mu, check_vec, kepler_step, propagate_kepler, stumpff,
+    KeplerError, SPLIT_NOISE, check_dt, check_mu, check_vec, kepler_step, propagate_kepler, stumpff,
 };
 use nalgebra::{Matrix3, Vector3};
 
@@ -29,12 +29,9 @@ pub fn position_velocity_sensitivity(
     check_mu(mu)?;
     check_vec("r0", r0, true)?;
     check_vec("v0", v0, false)?;
-    if !dt_s.is_finite() {
-        // The propagation names the field.
-        return propagate_kepler(mu, r0, v0, dt_s).map(|_| Matrix3::zeros());
-    }
+    check_dt(dt_s)?;
     let step = match kepler_step(mu, r0, v0, dt_s) {
-        Ok(s) if s.noise <= STEP_NOISE_LIMIT && s.chi.is_finite() => s,
+        Ok(s) if s.noise <= SPLIT_NOISE && s.chi.is_finite() => s,
         _ => return central_differences(mu, r0, v0, dt_s),
     };
     let (chi, alpha) = (step.chi, step.alpha);
