@@ -68,11 +68,7 @@ fn exact_returns_to_ganymede_and_europa_converge_on_the_requested_turns() {
             }
         }
     }
-    // Known gap (docs/design/resonant.md): Europa 7:6 on its circle, where every Newton run
-    // from the scanned roots steps into an arc through Jupiter. Any other failure is new.
-    let known = |f: &String| f.starts_with("Europa 7:6 ");
-    assert!(failed.iter().all(known), "{failed:#?}");
-    assert!(failed.len() <= 2, "{failed:#?}");
+    assert!(failed.is_empty(), "{failed:#?}");
 }
 
 /// On the mean elements the moon is ahead of r0 after k periods (apsidal and nodal drift):

@@ -4,7 +4,7 @@
 //! arrival velocity. Source: the return-point scan of `src/bench/stress.rs` (after Yang et al.
 //! 2022, Sec. V.C); measurements in docs/design/resonant.md.
 
-use super::shooting::{FD_STEP_KM_S, Jacobian, Shooter, Stop, loosened};
+use super::shooting::{Shooter, Stop, loosened};
 use super::{Handover, JacobianKind, Outcome, Stage, StartPoint, resonant};
 use crate::Vector3;
 
@@ -18,6 +18,10 @@ pub const SCAN_REL_TOL: f64 = 1e-9;
 pub const ROOT_TRIES: usize = 4;
 /// Newton iterations from one root.
 pub const ROOT_NEWTON_CAP: usize = 25;
+/// Step halvings of the damped Newton before a root's run is given up.
+pub const MAX_HALVINGS: usize = 8;
+/// Largest damped-Newton step, over the speed.
+pub const MAX_STEP: f64 = 0.05;
 
 /// The scan's starts: the members at the roots of the in-plane miss across the arrival
 /// velocity (secant between sign changes over the scanned flight-path angles), smallest
@@ -60,14 +64,14 @@ pub fn scan_starts(sh: &mut Shooter) -> Vec<Vector3<f64>> {
         .collect()
 }
 
-/// Newton (forward differences, at the leg's tolerance: the exact Jacobian steps too far on
-/// these nearly singular legs) from each start of [`scan_starts`] in turn;
+/// Damped Newton on the sphere of constant speed ([`damped_newton`]) from each start of
+/// [`scan_starts`] in turn;
 /// `Some(Stop::Converged)` when one converged. The scan's cost counts in the first Newton
 /// stage, whose start is the full-turn family.
 pub fn solve_from_scan(sh: &mut Shooter, cap: usize) -> Option<Stop> {
     let stage = Stage::Newton {
         from: StartPoint::FullTurn,
-        jacobian: JacobianKind::ForwardDifference,
+        jacobian: JacobianKind::VelocityPartials,
     };
     sh.begin(stage);
     let starts = scan_starts(sh);
@@ -80,10 +84,7 @@ pub fn solve_from_scan(sh: &mut Shooter, cap: usize) -> Option<Stop> {
             sh.begin(stage);
         }
         let run_cap = (sh.iterations + ROOT_NEWTON_CAP).min(cap);
-        let jac = Jacobian::ForwardDifference {
-            dv_km_s: FD_STEP_KM_S,
-        };
-        let stop = sh.newton(v, jac, run_cap);
+        let stop = damped_newton(sh, v, run_cap);
         if stop == Stop::Converged {
             return Some(stop);
         }
@@ -92,4 +93,80 @@ pub fn solve_from_scan(sh: &mut Shooter, cap: usize) -> Option<Stop> {
     // Still open only when the scan found no root.
     sh.end(Outcome::HandedOver(Handover::NoPlaneConverged));
     None
+}
+
+/// Damped Newton from `v_start` at the leg's tolerance, its Jacobian propagated as velocity
+/// partials, its steps taken on the sphere of constant speed ([`on_sphere`]) and halved until
+/// they reduce the miss (at most [`MAX_HALVINGS`] times; a failed propagation counts as no
+/// reduction). Near the full-turn family d rf / d v0 is nearly singular: a straight step of
+/// 0.03 km/s along the family changes the speed by its square over 2|v| and the period with
+/// it, which on a 9-turn Jupiter stress leg moved the arrival 2,851 km where the step was to
+/// remove 1.9 km (the miss along the chord grew as its square). Every trial is one iteration.
+fn damped_newton(sh: &mut Shooter, v_start: Vector3<f64>, cap: usize) -> Stop {
+    let (mut cur, mut h) = match sh.evaluate_with_partials(v_start) {
+        Ok(x) => x,
+        Err(stop) => return stop,
+    };
+    sh.record(cur.miss_km);
+    loop {
+        if cur.miss_km < sh.opts.tol_km {
+            match sh.confirm(&mut cur) {
+                Ok(true) => return Stop::Converged,
+                Ok(false) => {}
+                Err(stop) => return stop,
+            }
+        }
+        if sh.iterations >= cap {
+            return Stop::CapReached { cap };
+        }
+        let Some(dv) = h.lu().solve(&(-cur.deviation)) else {
+            return Stop::Singular;
+        };
+        if !dv.iter().all(|c| c.is_finite()) {
+            return Stop::NonFinite {
+                what: "Newton step".into(),
+            };
+        }
+        // Steps stay near the start's member: the other roots get their own runs, and a long
+        // step can flip the plane onto a retrograde solution.
+        let mut fraction = (MAX_STEP * cur.v0.norm() / dv.norm()).min(1.0);
+        let mut accepted = None;
+        for _ in 0..=MAX_HALVINGS {
+            if sh.iterations >= cap {
+                return Stop::CapReached { cap };
+            }
+            sh.iterations += 1;
+            match sh.evaluate_with_partials(on_sphere(&cur.v0, &(dv * fraction))) {
+                Ok(x) if x.0.miss_km < cur.miss_km => {
+                    accepted = Some(x);
+                    break;
+                }
+                Err(stop) if stop.is_impact() => return stop,
+                _ => fraction *= 0.5,
+            }
+        }
+        let Some((it, h_next)) = accepted else {
+            return Stop::LineSearchFailed {
+                miss_km: cur.miss_km,
+                fraction: fraction * 2.0,
+            };
+        };
+        (cur, h) = (it, h_next);
+        sh.record(cur.miss_km);
+    }
+}
+
+/// `v` moved by the linear step `dv` in speed and direction apart: the speed changes by dv's
+/// component along v, the direction turns by the rest over |v| (an arc on the sphere of
+/// constant speed, where a full turn's family lies, instead of the chord that leaves it).
+fn on_sphere(v: &Vector3<f64>, dv: &Vector3<f64>) -> Vector3<f64> {
+    let s = v.norm();
+    let u = v / s;
+    let ds = dv.dot(&u);
+    let p = dv - u * ds;
+    let theta = p.norm() / s;
+    if theta == 0.0 {
+        return u * (s + ds);
+    }
+    (u * theta.cos() + p / p.norm() * theta.sin()) * (s + ds)
 }

@@ -28,6 +28,9 @@ pub enum Stop {
         fraction: f64,
         failure: Option<TrialFailure>,
     },
+    /// Damped Newton: no fraction of the Newton step down to `fraction` reduced the miss
+    /// (`miss_km`, the last accepted iterate's), or every such trial's propagation failed.
+    LineSearchFailed { miss_km: f64, fraction: f64 },
     /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
     /// radius) passes below that radius: the solution this iteration heads for is an impact.
     Impact {
@@ -57,6 +60,7 @@ impl Stop {
             Stop::Singular => "a singular Jacobian".into(),
             Stop::Propagation(e) => format!("a failed propagation ({e})"),
             Stop::HomotopyStalled { fraction, failure } => stalled(*fraction, failure),
+            Stop::LineSearchFailed { miss_km, fraction } => line_search(*miss_km, *fraction),
             Stop::Impact { min_radius_km, .. } => {
                 format!(
                     "an arc through the body (minimum radius {} km)",
@@ -97,6 +101,10 @@ impl Stop {
                 "not converged: {}; best miss {best_miss_km} km",
                 stalled(*fraction, failure)
             ),
+            Stop::LineSearchFailed { miss_km, fraction } => format!(
+                "not converged: {}; best miss {best_miss_km} km",
+                line_search(*miss_km, *fraction)
+            ),
             Stop::Impact {
                 min_radius_km,
                 limit_km,
@@ -119,6 +127,14 @@ impl Stop {
             ),
         }
     }
+}
+
+fn line_search(miss_km: f64, fraction: f64) -> String {
+    format!(
+        "no step down to {} of Newton's reduced the miss of {} km",
+        sig4(fraction),
+        sig4(miss_km)
+    )
 }
 
 /// Why a homotopy trial failed.
