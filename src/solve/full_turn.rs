@@ -109,15 +109,8 @@ fn damped_newton(sh: &mut Shooter, v_start: Vector3<f64>, cap: usize) -> Stop {
     };
     sh.record(cur.miss_km);
     loop {
-        if cur.miss_km < sh.opts.tol_km {
-            match sh.confirm(&mut cur) {
-                Ok(true) => return Stop::Converged,
-                Ok(false) => {}
-                Err(stop) => return stop,
-            }
-        }
-        if sh.iterations >= cap {
-            return Stop::CapReached { cap };
+        if let Some(stop) = sh.done(&mut cur, cap) {
+            return stop;
         }
         let Some(dv) = h.lu().solve(&(-cur.deviation)) else {
             return Stop::Singular;

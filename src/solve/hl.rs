@@ -86,7 +86,6 @@ pub fn solve_with(
 }
 
 fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) -> Stop {
-    let tol = sh.opts.tol_km;
     let mut cur = start;
     let mut aim = sh.leg.rf;
     let mut lambda = (schedule.first_shift * sh.leg.rf.norm() / cur.miss_km)
@@ -94,15 +93,8 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
         .min(schedule.max);
     let mut last_failure: Option<TrialFailure> = None;
     loop {
-        if cur.miss_km < tol {
-            match sh.confirm(&mut cur) {
-                Ok(true) => return Stop::Converged,
-                Ok(false) => {}
-                Err(stop) => return stop,
-            }
-        }
-        if sh.iterations >= cap {
-            return Stop::CapReached { cap };
+        if let Some(stop) = sh.done(&mut cur, cap) {
+            return stop;
         }
         sh.iterations += 1;
         let trial_aim = aim - cur.deviation * lambda;

@@ -409,6 +409,20 @@ impl<'a> Shooter<'a> {
         Ok(it)
     }
 
+    /// The end of an iteration loop's step, if it is one: `Converged` when `cur` meets the
+    /// tolerance and its verification confirms it ([`Shooter::confirm`]), the verification's
+    /// stop if it fails, `CapReached` at `cap` iterations; `None` to go on.
+    pub fn done(&mut self, cur: &mut Iterate, cap: usize) -> Option<Stop> {
+        if cur.miss_km < self.opts.tol_km {
+            match self.confirm(cur) {
+                Ok(true) => return Some(Stop::Converged),
+                Ok(false) => {}
+                Err(stop) => return Some(stop),
+            }
+        }
+        (self.iterations >= cap).then_some(Stop::CapReached { cap })
+    }
+
     /// For an iterate that meets the tolerance in the iteration's own propagation: verifies
     /// it (unless it is already verified) and replaces it by the verified iterate. `true` when
     /// that ends the iteration ([`Iterate::settled`]). When it does not (the iteration's
@@ -502,15 +516,8 @@ impl<'a> Shooter<'a> {
         self.record(cur.miss_km);
         let limit_km = DIVERGED_FACTOR * cur.miss_km.max(self.leg.rf.norm());
         loop {
-            if cur.miss_km < self.opts.tol_km {
-                match self.confirm(&mut cur) {
-                    Ok(true) => return Stop::Converged,
-                    Ok(false) => {}
-                    Err(stop) => return stop,
-                }
-            }
-            if self.iterations >= cap {
-                return Stop::CapReached { cap };
+            if let Some(stop) = self.done(&mut cur, cap) {
+                return stop;
             }
             let h = match (jacobian, h_cur) {
                 (Jacobian::ForwardDifference { dv_km_s }, _) => {
