@@ -65,9 +65,8 @@ pub fn scan_starts(sh: &mut Shooter) -> Vec<Vector3<f64>> {
 }
 
 /// Damped Newton on the sphere of constant speed ([`damped_newton`]) from each start of
-/// [`scan_starts`] in turn;
-/// `Some(Stop::Converged)` when one converged. The scan's cost counts in the first Newton
-/// stage, whose start is the full-turn family.
+/// [`scan_starts`] in turn; `Some(Stop::Converged)` when one converged. The scan's cost counts
+/// in the first Newton stage, whose start is the full-turn family.
 pub fn solve_from_scan(sh: &mut Shooter, cap: usize) -> Option<Stop> {
     let stage = Stage::Newton {
         from: StartPoint::FullTurn,
@@ -157,9 +156,10 @@ fn on_sphere(v: &Vector3<f64>, dv: &Vector3<f64>) -> Vector3<f64> {
     let u = v / s;
     let ds = dv.dot(&u);
     let p = dv - u * ds;
-    let theta = p.norm() / s;
-    if theta == 0.0 {
+    let p_norm = p.norm();
+    if p_norm == 0.0 {
         return u * (s + ds);
     }
-    (u * theta.cos() + p / p.norm() * theta.sin()) * (s + ds)
+    let theta = p_norm / s;
+    (u * theta.cos() + p / p_norm * theta.sin()) * (s + ds)
 }
