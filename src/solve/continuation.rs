@@ -23,7 +23,10 @@ pub const MAX_STEP: f64 = 0.5;
 /// Smallest λ step before giving up.
 pub const MIN_STEP: f64 = 1e-3;
 /// Newton iterations per stage.
-pub const STAGE_CAP: usize = 50;
+pub const STAGE_CAP: usize = 12;
+/// Tolerance of the stages before the last, km (at least the leg's): their solutions only
+/// start the next stage, whose first miss is the λ step's J2 effect (km to thousands of km).
+pub const STAGE_TOL_KM: f64 = 1.0;
 
 /// Counts of the stages before the last.
 #[derive(Default)]
@@ -48,16 +51,33 @@ pub fn solve(
     };
     let mut spent = Spent::default();
     let (mut lambda, mut step, mut v) = (0.0f64, FIRST_STEP, kepler_v0);
+    let stage_opts = SolveOptions {
+        tol_km: opts.tol_km.max(STAGE_TOL_KM),
+        ..*opts
+    };
+    // Iterates are propagated at the tolerance their expected miss needs (fast's inexact
+    // Newton); the first of a stage expects what the previous stage's first met.
+    let mut first_miss_km = f64::INFINITY;
     loop {
         let next = (lambda + step).min(1.0);
         let mut staged = leg.clone();
         staged.body.j2 = leg.body.j2 * next;
-        let mut sh = Shooter::new(&staged, opts);
+        let last = next >= 1.0;
+        let mut sh = Shooter::new(&staged, if last { opts } else { &stage_opts });
+        sh.unverified = !last;
         let stage_cap = STAGE_CAP.min(cap.saturating_sub(spent.iterations));
         if stage_cap == 0 {
             return None;
         }
-        let stop = sh.newton(v, Jacobian::VelocityPartials, stage_cap);
+        let settings = super::inexact::settings(&staged, &opts.propagation);
+        let inexact = Some((
+            &settings as &dyn Fn(f64) -> crate::dynamics::PropagationOptions,
+            first_miss_km,
+        ));
+        let stop = sh.newton_with(v, Jacobian::VelocityPartials, stage_cap, inexact);
+        if let Some(&m) = sh.history.first() {
+            first_miss_km = m;
+        }
         spent.propagations += sh.propagations;
         spent.stm_propagations += sh.stm_propagations;
         spent.iterations += sh.iterations;

@@ -15,7 +15,10 @@
 //! constant: `docs/design/fast.md`.
 
 use super::guess::{corrected_start, usable_model};
+use super::inexact::{self, error_scale_km, tolerance_for};
+pub use super::inexact::{ERROR_GAIN, LOOSEST_REL_TOL};
 use super::plane_search::plane_starts;
+pub use super::shooting::REMEASURE_BELOW;
 use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop, loosened};
 use super::stage::compose;
 use super::{
@@ -58,12 +61,6 @@ pub const PLANE_NEWTON_CAP: usize = 12;
 
 /// First virtual-target step's miss ratio per revolution (measured: docs/design/fast.md#vt-ratio).
 pub const VT_RATIO_PER_REV: f64 = 5e-4;
-/// Re-measure a miss this far below its expectation (measured: docs/design/fast.md#remeasure).
-pub const REMEASURE_BELOW: f64 = 0.03;
-/// Loosest relative tolerance used for an iterate.
-pub const LOOSEST_REL_TOL: f64 = 1e-7;
-/// Position error over rel_tol x |rf| (N + 1) / 11, taken high (docs/design/fast.md#error-gain).
-pub const ERROR_GAIN: f64 = 1e4;
 
 /// Solves a validated leg; prefer [`super::solve_with_model`], which validates first.
 pub fn solve(
@@ -160,7 +157,12 @@ fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<Stop> {
             },
             jacobian: JacobianKind::VelocityPartials,
         });
-        let stop = sh.newton(start.v0, Jacobian::VelocityPartials, run_cap);
+        let settings = inexact::settings(sh.leg, &sh.opts.propagation);
+        let inexact = Some((
+            &settings as &dyn Fn(f64) -> PropagationOptions,
+            start.miss_km,
+        ));
+        let stop = sh.newton_with(start.v0, Jacobian::VelocityPartials, run_cap, inexact);
         if stop == Stop::Converged {
             return Some(stop);
         }
@@ -191,6 +193,7 @@ fn broyden_chain(
     let degenerate = full_turn.is_some() || plane_swings(leg, first.miss_km);
     let restarts = Restarts {
         kepler_v0: *kepler_v0,
+        kepler_miss_km: first.miss_km,
         network,
         run_cap: if degenerate { cap } else { NEWTON_RUN_CAP },
         // Near-singular there, the exact Jacobian steps too far; forward differences (sn's)
@@ -305,7 +308,9 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         s.seconds += started.elapsed().as_secs_f64();
         s
     };
-    let hl = super::hl::solve(leg, opts).ok();
+    let settings = inexact::settings(leg, &opts.propagation);
+    let schedule = super::hl::Schedule::default();
+    let hl = super::hl::solve_inexact(leg, opts, &schedule, Some(&settings)).ok();
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
     let h = match hl.filter(|h| h.converged) {
         Some(h) => h,
@@ -351,26 +356,6 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         notes,
         ..h
     }
-}
-
-/// The length that [`ERROR_GAIN`] x rel_tol multiplies to give a propagation's position error:
-/// |rf| scaled by the arc's length in revolutions (the error grows about linearly with it;
-/// [`ERROR_GAIN`] is for up to 11 revolutions, the longest N = 10 leg).
-fn error_scale_km(leg: &Leg) -> f64 {
-    leg.rf.norm() * (leg.revs as f64 + 1.0) / 11.0
-}
-
-/// Relative tolerance whose expected error is a tenth of `expected_miss_km`.
-fn tolerance_for(
-    full: &PropagationOptions,
-    expected_miss_km: f64,
-    scale_km: f64,
-) -> PropagationOptions {
-    let rel = (0.1 * expected_miss_km / (ERROR_GAIN * scale_km)).min(LOOSEST_REL_TOL);
-    if rel.is_nan() {
-        return loosened(full, LOOSEST_REL_TOL);
-    }
-    loosened(full, rel)
 }
 
 /// The virtual-target iteration (as in `hl`, with the full step, λ = 1) seeded by the network:
@@ -606,6 +591,9 @@ fn remeasure(sh: &mut Shooter, it: &Iterate, scale: f64) -> Result<Iterate, Stop
 /// Where [`fall_back`] restarts when Newton from the best iterate fails.
 struct Restarts {
     kepler_v0: Vector3<f64>,
+    /// The Keplerian solution's J2 miss, km: the expected miss of a start whose own is not
+    /// known.
+    kepler_miss_km: f64,
     /// The network's guess, when the leg's body has a model.
     network: Option<Vector3<f64>>,
     /// Iterations of one Newton run.
@@ -641,8 +629,20 @@ fn fall_back(
     // Each Newton run gets a bounded share of the cap: one that has not converged in
     // NEWTON_RUN_CAP iterations is wandering, and the next start (or hl) does better.
     let run_cap = |sh: &Shooter| (sh.iterations + restarts.run_cap).min(cap);
+    // With the exact Jacobian, iterates far from the solution are propagated loosely (the
+    // forward differences' columns need the leg's tolerance).
+    let settings = inexact::settings(sh.leg, &sh.opts.propagation);
+    let run = |sh: &mut Shooter, v: Vector3<f64>, expected_km: f64| {
+        let cap = run_cap(sh);
+        let inexact = (jacobian == Jacobian::VelocityPartials)
+            .then_some((&settings as &dyn Fn(f64) -> PropagationOptions, expected_km));
+        let stop = sh.newton_with(v, jacobian, cap, inexact);
+        sh.iteration_propagation = sh.opts.propagation;
+        stop
+    };
+    let from_miss = sh.best().map_or(restarts.kepler_miss_km, |b| b.miss_km);
     sh.begin(newton(point));
-    let mut stop = sh.newton(from, jacobian, run_cap(sh));
+    let mut stop = run(sh, from, from_miss);
     let starts = [
         (restarts.network, StartPoint::Network),
         (Some(restarts.kepler_v0), StartPoint::Keplerian),
@@ -654,7 +654,7 @@ fn fall_back(
         }
         sh.end_with(&stop);
         sh.begin(newton(point));
-        stop = sh.newton(start, jacobian, run_cap(sh));
+        stop = run(sh, start, restarts.kepler_miss_km);
     }
     stop
 }

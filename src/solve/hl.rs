@@ -23,6 +23,7 @@
 
 use super::shooting::{Iterate, Shooter, Stop, TrialFailure};
 use super::{Leg, Method, Solution, SolveError, SolveOptions, Stage};
+use crate::dynamics::PropagationOptions;
 
 /// Iteration cap when none is given (Yang et al. 2022, Table 5).
 pub const MAX_ITERATIONS: usize = 10_000;
@@ -69,23 +70,44 @@ pub fn solve_with(
     opts: &SolveOptions,
     schedule: &Schedule,
 ) -> Result<Solution, SolveError> {
+    solve_inexact(leg, opts, schedule, None)
+}
+
+/// [`solve_with`], with each trial propagated at the settings `inexact` gives for the current
+/// miss in km (looser while it is large) when given: `fast`'s fallback. The paper's `hl`
+/// propagates every trial at the leg's settings.
+pub fn solve_inexact(
+    leg: &Leg,
+    opts: &SolveOptions,
+    schedule: &Schedule,
+    inexact: Option<&dyn Fn(f64) -> PropagationOptions>,
+) -> Result<Solution, SolveError> {
     let mut sh = Shooter::new(leg, opts);
     let kep = sh.keplerian()?;
     if let Some(stop) = sh.impact.clone() {
         return Ok(sh.finish(Method::Hl, kep.v0, kep.v0, stop));
     }
     sh.begin(Stage::Homotopy);
+    if let Some(settings) = inexact {
+        sh.iteration_propagation = settings(f64::INFINITY);
+    }
     let stop = match sh.evaluate(kep.v0) {
         Ok(start) => {
             sh.record(start.miss_km);
-            iterate(&mut sh, start, opts.cap(Method::Hl), schedule)
+            iterate(&mut sh, start, opts.cap(Method::Hl), schedule, inexact)
         }
         Err(stop) => stop,
     };
     Ok(sh.finish(Method::Hl, kep.v0, kep.v0, stop))
 }
 
-fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) -> Stop {
+fn iterate(
+    sh: &mut Shooter,
+    start: Iterate,
+    cap: usize,
+    schedule: &Schedule,
+    inexact: Option<&dyn Fn(f64) -> PropagationOptions>,
+) -> Stop {
     let mut cur = start;
     let mut aim = sh.leg.rf;
     let mut lambda = (schedule.first_shift * sh.leg.rf.norm() / cur.miss_km)
@@ -98,6 +120,13 @@ fn iterate(sh: &mut Shooter, start: Iterate, cap: usize, schedule: &Schedule) ->
         }
         sh.iterations += 1;
         let trial_aim = aim - cur.deviation * lambda;
+        // A trial is compared with the current miss: its error must be well below it (once
+        // the verification took over the settings, they stay).
+        if let Some(settings) = inexact
+            && sh.iteration_propagation != sh.verification
+        {
+            sh.iteration_propagation = settings(cur.miss_km);
+        }
         let outcome = match sh.lambert(&trial_aim) {
             Ok(sol) => match sh.evaluate(sol.v0) {
                 Ok(trial) if trial.miss_km < cur.miss_km => {

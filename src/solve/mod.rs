@@ -49,6 +49,7 @@ pub mod fast;
 pub mod full_turn;
 pub mod guess;
 pub mod hl;
+pub mod inexact;
 pub mod leg;
 pub mod plane_search;
 pub mod report;

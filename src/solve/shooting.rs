@@ -55,6 +55,12 @@ pub const KEPLER_IMPACT_MIN_SIN: f64 = 1e-2;
 /// Diverged past this x max(starting miss, |rf|): ends escapes (docs/design/shooting.md#diverged).
 pub const DIVERGED_FACTOR: f64 = 100.0;
 
+/// An inexact Newton step that did not halve the miss expects this fraction of it next.
+pub const STALLED_RATIO: f64 = 0.01;
+
+/// Re-measure a miss this far below its expectation (measured: docs/design/fast.md#remeasure).
+pub const REMEASURE_BELOW: f64 = 0.03;
+
 /// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when
 /// that is looser: the settings of an inexact propagation.
 /// The outcome of a stage that ended with `stop`.
@@ -162,6 +168,10 @@ pub struct Shooter<'a> {
     pub notes: Vec<Note>,
     /// The stages ended so far ([`Shooter::begin`], [`Shooter::end`]).
     pub stages: Vec<StageRun>,
+    /// When set, an iterate within the tolerance in the iteration's own propagation ends the
+    /// iteration unverified (the intermediate stages of J2 continuation, whose solutions only
+    /// start the next stage).
+    pub unverified: bool,
     open: Option<(Stage, Counts)>,
     best: Option<Iterate>,
     started: Instant,
@@ -192,6 +202,7 @@ impl<'a> Shooter<'a> {
             impact: None,
             notes: Vec::new(),
             stages: Vec::new(),
+            unverified: false,
             open: None,
             best: None,
             started: Instant::now(),
@@ -413,6 +424,9 @@ impl<'a> Shooter<'a> {
     /// tolerance and its verification confirms it ([`Shooter::confirm`]), the verification's
     /// stop if it fails, `CapReached` at `cap` iterations; `None` to go on.
     pub fn done(&mut self, cur: &mut Iterate, cap: usize) -> Option<Stop> {
+        if self.unverified && cur.miss_km < self.opts.tol_km {
+            return Some(Stop::Converged);
+        }
         if cur.miss_km < self.opts.tol_km {
             match self.confirm(cur) {
                 Ok(true) => return Some(Stop::Converged),
@@ -499,7 +513,22 @@ impl<'a> Shooter<'a> {
     /// iterations: records the residual history (starting with `v_start`'s miss) and returns
     /// why it stopped.
     pub fn newton(&mut self, v_start: Vector3<f64>, jacobian: Jacobian, cap: usize) -> Stop {
-        let step =
+        self.newton_with(v_start, jacobian, cap, None)
+    }
+
+    /// [`Shooter::newton`], with each iterate propagated at the settings `inexact` gives for
+    /// the miss expected there (a loose propagation where the miss will be large), when given:
+    /// `(settings for an expected miss in km, the start's expected miss in km)`. An iterate whose
+    /// miss falls far below its expectation is measured again at the settings its own miss
+    /// calls for, so each step is taken from a deviation accurate to about a tenth.
+    pub fn newton_with(
+        &mut self,
+        v_start: Vector3<f64>,
+        jacobian: Jacobian,
+        cap: usize,
+        inexact: Option<(&dyn Fn(f64) -> PropagationOptions, f64)>,
+    ) -> Stop {
+        let plain_step =
             |sh: &mut Self, v: Vector3<f64>| -> Result<(Iterate, Option<Matrix3<f64>>), Stop> {
                 match jacobian {
                     Jacobian::ForwardDifference { .. } => Ok((sh.evaluate(v)?, None)),
@@ -509,12 +538,33 @@ impl<'a> Shooter<'a> {
                     }
                 }
             };
-        let (mut cur, mut h_cur) = match step(self, v_start) {
+        // Once the verification took over the iteration's settings ([`Shooter::confirm`]),
+        // they stay.
+        let step = |sh: &mut Self, v: Vector3<f64>, expected_km: f64| {
+            let Some((settings, _)) = inexact else {
+                return plain_step(sh, v);
+            };
+            if sh.iteration_propagation == sh.verification {
+                return plain_step(sh, v);
+            }
+            sh.iteration_propagation = settings(expected_km);
+            let first = plain_step(sh, v)?;
+            let again = settings(first.0.miss_km);
+            if first.0.miss_km < REMEASURE_BELOW * expected_km && again != sh.iteration_propagation
+            {
+                sh.iteration_propagation = again;
+                return plain_step(sh, v);
+            }
+            Ok(first)
+        };
+        let mut expected_km = inexact.map_or(f64::INFINITY, |(_, e)| e);
+        let (mut cur, mut h_cur) = match step(self, v_start, expected_km) {
             Ok(x) => x,
             Err(stop) => return stop,
         };
         self.record(cur.miss_km);
         let limit_km = DIVERGED_FACTOR * cur.miss_km.max(self.leg.rf.norm());
+        let mut last_miss_km = f64::INFINITY;
         loop {
             if let Some(stop) = self.done(&mut cur, cap) {
                 return stop;
@@ -538,7 +588,19 @@ impl<'a> Shooter<'a> {
                 };
             }
             self.iterations += 1;
-            (cur, h_cur) = match step(self, cur.v0 + dv) {
+            // Newton's contraction so far (a quadratic one, once near, is faster: the
+            // remeasurement catches it).
+            let ratio = if last_miss_km.is_finite() {
+                (cur.miss_km / last_miss_km).clamp(1e-3, 1.0)
+            } else {
+                0.02
+            };
+            // A step that did not halve the miss may have met the propagation's own error
+            // (its model is not an upper bound on every arc): the next is measured tighter.
+            let ratio = if ratio > 0.5 { STALLED_RATIO } else { ratio };
+            expected_km = (ratio * cur.miss_km).max(0.1 * self.opts.tol_km);
+            last_miss_km = cur.miss_km;
+            (cur, h_cur) = match step(self, cur.v0 + dv, expected_km) {
                 Ok(x) => x,
                 Err(stop) => return stop,
             };
