@@ -1,6 +1,7 @@
 //! Where `fast`'s and `sn`'s time goes when both branches of each leg are solved (what users
 //! run): per N, each method's total time split by the solution's status, and fast's time on
-//! the other branch by its stage chain (from `Solution::stages`).
+//! the other branch by its stage chain (from `Solution::stages`); and the two methods' time on
+//! the solves both converged, and per converged solve.
 //!
 //! `cargo run --release --example both_branches_cost -- [per-N] [N,N,..]` (default 50 legs per
 //! N = 1, 5, 10, 15, 20, Jupiter).
@@ -56,6 +57,9 @@ fn main() {
         // fast on the other branch: chain -> (solves, seconds, plain, stm, verifications)
         let mut chains: BTreeMap<String, (usize, f64, usize, usize, usize)> = BTreeMap::new();
         let mut totals: BTreeMap<String, f64> = BTreeMap::new();
+        // Legs both methods converged on: (fast s, sn s, count); and converged counts.
+        let mut both = (0.0, 0.0, 0usize);
+        let mut converged: BTreeMap<String, usize> = BTreeMap::new();
         for k in 0..per {
             let c = case_at(&body, &ranges, n, DEFAULT_SEED, k);
             for &b in branches_for(n) {
@@ -64,10 +68,15 @@ fn main() {
                     ..c.leg.clone()
                 };
                 let other = b != c.leg.branch;
-                for m in [Method::Fast, Method::Sn] {
+                let mut seconds = [None, None];
+                for (i, m) in [Method::Fast, Method::Sn].into_iter().enumerate() {
                     let Ok(s) = solve_with_model(&leg, m, &opts, model) else {
                         continue;
                     };
+                    if s.converged {
+                        seconds[i] = Some(s.seconds);
+                        *converged.entry(m.to_string()).or_default() += 1;
+                    }
                     let e = by_status
                         .entry((m.to_string(), format!("{}", s.status)))
                         .or_default();
@@ -83,6 +92,9 @@ fn main() {
                         e.4 += s.verifications;
                     }
                 }
+                if let [Some(f), Some(n)] = seconds {
+                    both = (both.0 + f, both.1 + n, both.2 + 1);
+                }
             }
         }
         println!(
@@ -90,6 +102,19 @@ fn main() {
             totals["fast"],
             totals["sn"],
             totals["fast"] / totals["sn"]
+        );
+        println!(
+            "  on the {} solves both converged: fast {:.3} s, sn {:.3} s, fast/sn {:.2}; time \
+             per converged solve: fast {:.2} ms ({} converged), sn {:.2} ms ({}), fast/sn {:.2}",
+            both.2,
+            both.0,
+            both.1,
+            both.0 / both.1,
+            1e3 * totals["fast"] / converged["fast"] as f64,
+            converged["fast"],
+            1e3 * totals["sn"] / converged["sn"] as f64,
+            converged["sn"],
+            (totals["fast"] / converged["fast"] as f64) / (totals["sn"] / converged["sn"] as f64)
         );
         for ((m, st), (count, secs)) in &by_status {
             println!(

@@ -29,6 +29,9 @@ use crate::Vector3;
 use crate::dynamics::PropagationOptions;
 use crate::learn::igg::GuessModel;
 
+/// Largest homotopy fraction of the `hl` fallback (the paper's hl stops at 1): on legs where
+/// the virtual target contracts by ~1 % a step, λ > 1 over-relaxes (docs/design/fast.md#hl-over-relaxed).
+pub const HL_MAX_FRACTION: f64 = 4.0;
 /// Iteration cap when none is given (Broyden and fallback iterations together).
 pub const MAX_ITERATIONS: usize = 2000;
 /// Virtual-target iterations before handing over to Broyden.
@@ -309,7 +312,10 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         s
     };
     let settings = inexact::settings(leg, &opts.propagation);
-    let schedule = super::hl::Schedule::default();
+    let schedule = super::hl::Schedule {
+        max: HL_MAX_FRACTION,
+        ..super::hl::Schedule::default()
+    };
     let hl = super::hl::solve_inexact(leg, opts, &schedule, Some(&settings)).ok();
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
     let h = match hl.filter(|h| h.converged) {
