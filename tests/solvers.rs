@@ -558,7 +558,7 @@ fn iteration_cap_reports_non_convergence_with_the_residual() {
         let msg = s.message.clone().unwrap();
         let verdict = format!(
             "not converged: reached the iteration cap (1) with residual {} km",
-            s.miss_km
+            j2lambert::solve::sig4(s.miss_km)
         );
         assert!(msg.starts_with(&verdict), "{method}: {msg}");
         let (miss, _) = repropagate(&case.leg, &s.v0);
@@ -783,4 +783,58 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
         fast.stages
     );
     assert!(fast.iterations < 40, "{} iterations", fast.iterations);
+}
+
+/// A fallback that fails still shows in the solution: on an other-branch leg of the default
+/// bench (Jupiter, N = 14, case 16) with no solution fast finds, hl's homotopy and J2
+/// continuation both run and fail, and each is a stage of the result whose counts are in the
+/// solution's and whose reason is in its message. (If fast one day solves this leg, pick
+/// another from `cargo run --release --example both_branches_cost -- 100 14`.)
+#[test]
+fn failed_fallbacks_are_stages_of_the_result() {
+    use j2lambert::bench::{DEFAULT_SEED, case_at};
+    use j2lambert::learn::ranges::SampleRanges;
+    let c = case_at(
+        &jupiter(),
+        &SampleRanges::default_for("jupiter"),
+        14,
+        DEFAULT_SEED,
+        16,
+    );
+    let branch = if c.leg.branch == Branch::Left {
+        Branch::Right
+    } else {
+        Branch::Left
+    };
+    let leg = Leg { branch, ..c.leg };
+    let opts = SolveOptions::default();
+    let s = solve(&leg, Method::Fast, &opts).unwrap();
+    check_invariants(&leg, &s, &opts);
+    assert_eq!(s.status, Status::NotConverged, "{:?}", s.message);
+    let n = s.stages.len();
+    assert!(n >= 3, "{:?}", s.stages);
+    let (hl, cont) = (&s.stages[n - 2], &s.stages[n - 1]);
+    assert_eq!(hl.stage, Stage::Homotopy);
+    assert!(
+        matches!(hl.outcome, Outcome::Stopped(_)),
+        "{:?}",
+        hl.outcome
+    );
+    assert!(hl.iterations > 0 && hl.propagations > 0);
+    assert_eq!(cont.stage, Stage::Continuation);
+    assert!(
+        matches!(
+            cont.outcome,
+            Outcome::Stopped(shooting::Stop::ContinuationStalled { .. })
+        ),
+        "{:?}",
+        cont.outcome
+    );
+    assert!(cont.stm_propagations > 0);
+    // Every iteration of the solve belongs to a stage.
+    let staged: usize = s.stages.iter().map(|r| r.iterations).sum();
+    assert_eq!(staged, s.iterations, "{:?}", s.stages);
+    let msg = s.message.unwrap();
+    assert!(msg.contains("hl's homotopy"), "{msg}");
+    assert!(msg.contains("J2 continuation stalled at"), "{msg}");
 }

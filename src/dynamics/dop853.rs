@@ -98,18 +98,21 @@ pub enum IntegrationError {
     },
     /// The step size fell below the minimum (the problem looks singular or stiff there).
     #[error(
-        "step size collapsed to {h:e} at t = {t} (minimum {h_min:e}); singular or stiff problem"
+        "step size collapsed to {h:.3e} at t = {t:.4e} (minimum {h_min:.3e}); singular or stiff \
+         problem"
     )]
     StepSizeTooSmall { t: f64, h: f64, h_min: f64 },
     /// More than `max_steps` step attempts were needed.
-    #[error("more than {max_steps} steps needed (stopped at t = {t} on the way to {t_end})")]
+    #[error(
+        "more than {max_steps} steps needed (stopped at t = {t:.4e} on the way to {t_end:.4e})"
+    )]
     MaxStepsExceeded {
         max_steps: usize,
         t: f64,
         t_end: f64,
     },
     /// The right-hand side returned a non-finite value.
-    #[error("non-finite derivative (NaN or infinity) at t = {t}")]
+    #[error("non-finite derivative (NaN or infinity) at t = {t:.4e}")]
     NonFiniteDerivative { t: f64 },
 }
 

@@ -37,14 +37,30 @@ struct Spent {
     history: Vec<f64>,
 }
 
-/// Continues from the Keplerian solution `kepler_v0` of `leg` up to full J2. `None` when a
-/// stage fails at the smallest step or the iteration cap `cap` is spent.
+impl Spent {
+    /// The continuation's stage when it ended unconverged with `stop`.
+    fn stopped(&self, stop: Stop) -> Box<StageRun> {
+        Box::new(StageRun {
+            stage: Stage::Continuation,
+            iterations: self.iterations,
+            propagations: self.propagations,
+            stm_propagations: self.stm_propagations,
+            kepler_solves: 0,
+            outcome: Outcome::Stopped(stop),
+        })
+    }
+}
+
+/// Continues from the Keplerian solution `kepler_v0` of `leg` up to full J2. `Err` with the
+/// continuation's stage (its counts, and why it ended: [`Stop::ContinuationStalled`] when a
+/// stage fails at the smallest step, [`Stop::CapReached`] when the iteration cap `cap` is
+/// spent).
 pub fn solve(
     leg: &Leg,
     opts: &SolveOptions,
     kepler_v0: Vector3<f64>,
     cap: usize,
-) -> Option<Solution> {
+) -> Result<Solution, Box<StageRun>> {
     let started = Instant::now();
     let fd = Jacobian::ForwardDifference {
         dv_km_s: FD_STEP_KM_S,
@@ -67,7 +83,7 @@ pub fn solve(
         sh.unverified = !last;
         let stage_cap = STAGE_CAP.min(cap.saturating_sub(spent.iterations));
         if stage_cap == 0 {
-            return None;
+            return Err(spent.stopped(Stop::CapReached { cap }));
         }
         let settings = super::inexact::settings(&staged, &opts.propagation);
         let inexact = Some((
@@ -82,8 +98,9 @@ pub fn solve(
         spent.stm_propagations += sh.stm_propagations;
         spent.iterations += sh.iterations;
         spent.history.extend(&sh.history);
-        if stop == Stop::Converged {
-            v = sh.best()?.v0;
+        let best = sh.best().map(|b| b.v0);
+        if let (Stop::Converged, Some(best)) = (&stop, best) {
+            v = best;
             lambda = next;
             step = (1.5 * step).min(MAX_STEP);
             if lambda >= 1.0 {
@@ -92,7 +109,7 @@ pub fn solve(
         } else {
             step *= 0.5;
             if step < MIN_STEP {
-                return None;
+                return Err(spent.stopped(Stop::ContinuationStalled { lambda, step }));
             }
         }
     }
@@ -120,5 +137,5 @@ pub fn solve(
             Outcome::Stopped(stop_of_last)
         },
     }];
-    Some(sol)
+    Ok(sol)
 }

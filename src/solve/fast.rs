@@ -23,7 +23,7 @@ use super::shooting::{FD_STEP_KM_S, Iterate, Jacobian, Shooter, Stop, loosened};
 use super::stage::compose;
 use super::{
     Handover, JacobianKind, Leg, Method, Outcome, Solution, SolveError, SolveOptions, Stage,
-    StartPoint, Status,
+    StageRun, StartPoint, Status,
 };
 use crate::Vector3;
 use crate::dynamics::PropagationOptions;
@@ -316,8 +316,22 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         max: HL_MAX_FRACTION,
         ..super::hl::Schedule::default()
     };
-    let hl = super::hl::solve_inexact(leg, opts, &schedule, Some(&settings)).ok();
+    // The iteration cap is fast's, fallbacks included.
+    let left = opts.cap(Method::Fast).saturating_sub(failed.iterations);
+    if left == 0 {
+        return failed;
+    }
+    let hl_opts = SolveOptions {
+        max_iterations: Some(left.min(opts.cap(Method::Hl))),
+        ..*opts
+    };
+    let hl = super::hl::solve_inexact(leg, &hl_opts, &schedule, Some(&settings)).ok();
     let hl_impact = hl.as_ref().is_some_and(|h| h.status == Status::Impact);
+    // A fallback that fails still shows in the result: its stage, counts and time.
+    let mut failed = failed;
+    if let Some(h) = hl.as_ref().filter(|h| !h.converged) {
+        tried(&mut failed, &Tried::from(h), &h.stages);
+    }
     let h = match hl.filter(|h| h.converged) {
         Some(h) => h,
         // After fast's own roads headed through the body, hl still runs (it found a Mars
@@ -336,8 +350,15 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         None => {
             let cap = opts.cap(Method::Fast).saturating_sub(failed.iterations);
             match super::continuation::solve(leg, opts, failed.kepler_v0, cap) {
-                Some(c) if c.converged => c,
-                _ => return spent(failed),
+                Ok(c) if c.converged => c,
+                Ok(c) => {
+                    tried(&mut failed, &Tried::from(&c), &c.stages);
+                    return spent(failed);
+                }
+                Err(stage) => {
+                    tried(&mut failed, &Tried::from(&*stage), &[*stage]);
+                    return spent(failed);
+                }
             }
         }
     };
@@ -362,6 +383,62 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
         notes,
         ..h
     }
+}
+
+/// The counts of a fallback that did not converge.
+struct Tried {
+    iterations: usize,
+    propagations: usize,
+    verifications: usize,
+    stm_propagations: usize,
+    kepler_solves: usize,
+}
+
+impl From<&Solution> for Tried {
+    fn from(s: &Solution) -> Self {
+        Tried {
+            iterations: s.iterations,
+            propagations: s.propagations,
+            verifications: s.verifications,
+            stm_propagations: s.stm_propagations,
+            kepler_solves: s.kepler_solves,
+        }
+    }
+}
+
+impl From<&StageRun> for Tried {
+    fn from(s: &StageRun) -> Self {
+        Tried {
+            iterations: s.iterations,
+            propagations: s.propagations,
+            verifications: 0,
+            stm_propagations: s.stm_propagations,
+            kepler_solves: s.kepler_solves,
+        }
+    }
+}
+
+/// Adds a fallback that did not converge (its counts and stages) to `failed`, whose v0 and
+/// verdict stand, and renders the message's stage chain again.
+fn tried(failed: &mut Solution, counts: &Tried, stages: &[StageRun]) {
+    let old_chain = super::stage::chain(&failed.stages);
+    failed.stages.extend(stages.iter().cloned());
+    failed.iterations += counts.iterations;
+    failed.propagations += counts.propagations;
+    failed.verifications += counts.verifications;
+    failed.stm_propagations += counts.stm_propagations;
+    failed.kepler_solves += counts.kepler_solves;
+    let head = match (&failed.message, &old_chain) {
+        (Some(m), Some(c)) => m.strip_suffix(c.as_str()).map(|h| h.trim_end_matches("; ")),
+        (Some(m), None) => Some(m.as_str()),
+        (None, _) => None,
+    };
+    let head = head.filter(|h| !h.is_empty()).map(str::to_string);
+    let chain = super::stage::chain(&failed.stages);
+    failed.message = match (head, chain) {
+        (Some(h), Some(c)) => Some(format!("{h}; {c}")),
+        (h, c) => h.or(c),
+    };
 }
 
 /// The virtual-target iteration (as in `hl`, with the full step, λ = 1) seeded by the network:

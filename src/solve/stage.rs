@@ -31,6 +31,9 @@ pub enum Stop {
     /// Damped Newton: no fraction of the Newton step down to `fraction` reduced the miss
     /// (`miss_km`, the last accepted iterate's), or every such trial's propagation failed.
     LineSearchFailed { miss_km: f64, fraction: f64 },
+    /// J2 continuation: no stage from the solution at J2 x `lambda` converged with a λ step
+    /// down to `step`.
+    ContinuationStalled { lambda: f64, step: f64 },
     /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
     /// radius) passes below that radius: the solution this iteration heads for is an impact.
     Impact {
@@ -55,12 +58,13 @@ impl Stop {
         match self {
             Stop::Converged => "met the tolerance".into(),
             Stop::CapReached { cap } => format!("reached its iteration cap ({cap})"),
-            Stop::Diverged { miss_km, .. } => format!("diverged (miss {miss_km} km)"),
+            Stop::Diverged { miss_km, .. } => format!("diverged (miss {} km)", sig4(*miss_km)),
             Stop::NonFinite { what } => format!("a non-finite {what}"),
             Stop::Singular => "a singular Jacobian".into(),
             Stop::Propagation(e) => format!("a failed propagation ({e})"),
             Stop::HomotopyStalled { fraction, failure } => stalled(*fraction, failure),
             Stop::LineSearchFailed { miss_km, fraction } => line_search(*miss_km, *fraction),
+            Stop::ContinuationStalled { lambda, step } => continuation(*lambda, *step),
             Stop::Impact { min_radius_km, .. } => {
                 format!(
                     "an arc through the body (minimum radius {} km)",
@@ -76,6 +80,7 @@ impl Stop {
 
     /// Words for a [`Solution::message`]; `best_miss_km` is the best miss reached.
     pub fn describe(&self, best_miss_km: f64, tol_km: f64) -> String {
+        let (best_miss_km, tol_km) = (sig4(best_miss_km), sig4(tol_km));
         match self {
             Stop::Converged => format!(
                 "the iteration met the tolerance ({tol_km} km), best miss {best_miss_km} km"
@@ -85,8 +90,9 @@ impl Stop {
                  (tolerance {tol_km} km)"
             ),
             Stop::Diverged { miss_km, limit_km } => format!(
-                "diverged: the miss grew to {miss_km} km (limit {limit_km} km); best miss \
-                 {best_miss_km} km"
+                "diverged: the miss grew to {} km (limit {} km); best miss {best_miss_km} km",
+                sig4(*miss_km),
+                sig4(*limit_km)
             ),
             Stop::NonFinite { what } => {
                 format!("not converged: non-finite {what}; best miss {best_miss_km} km")
@@ -104,6 +110,10 @@ impl Stop {
             Stop::LineSearchFailed { miss_km, fraction } => format!(
                 "not converged: {}; best miss {best_miss_km} km",
                 line_search(*miss_km, *fraction)
+            ),
+            Stop::ContinuationStalled { lambda, step } => format!(
+                "not converged: {}; best miss {best_miss_km} km",
+                continuation(*lambda, *step)
             ),
             Stop::Impact {
                 min_radius_km,
@@ -127,6 +137,14 @@ impl Stop {
             ),
         }
     }
+}
+
+fn continuation(lambda: f64, step: f64) -> String {
+    format!(
+        "J2 continuation stalled at {} of J2 (no stage converged with a step down to {})",
+        sig4(lambda),
+        sig4(step)
+    )
 }
 
 fn line_search(miss_km: f64, fraction: f64) -> String {
@@ -161,10 +179,14 @@ impl std::fmt::Display for TrialFailure {
 fn stalled(fraction: f64, failure: &Option<TrialFailure>) -> String {
     match failure {
         Some(e) => {
-            format!("homotopy stalled: every trial down to a fraction {fraction:e} failed ({e})")
+            format!(
+                "homotopy stalled: every trial down to a fraction {} failed ({e})",
+                sig4(fraction)
+            )
         }
         None => format!(
-            "homotopy stalled: no fraction of the deviation down to {fraction:e} reduces the miss"
+            "homotopy stalled: no fraction of the deviation down to {} reduces the miss",
+            sig4(fraction)
         ),
     }
 }
