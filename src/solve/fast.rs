@@ -732,7 +732,9 @@ fn fall_back(
     ];
     for (start, point) in starts {
         let Some(start) = start else { continue };
-        if stop == Stop::Converged || start == from || sh.iterations >= cap {
+        // A run that headed through the body ends the restarts (hl still runs): on the six-body
+        // bench the restarts after one rescued no solve (docs/design/fast.md#inexact-fallbacks).
+        if stop == Stop::Converged || start == from || sh.iterations >= cap || stop.is_impact() {
             break;
         }
         sh.end_with(&stop);
