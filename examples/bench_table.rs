@@ -59,9 +59,10 @@ fn main() {
     };
     println!(
         "| N | fast truth: conv / known | fast other: conv / impact / wrong family | truth conv \
-         dnn / sn / hl | fast / sn total time, both branches | share of fast's time on impacts |"
+         dnn / sn / hl | fast / sn total time, both branches | fast / sn on the solves both \
+         converged, truth / other | share of fast's time on impacts |"
     );
-    println!("|---|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|---|");
     for n in revs {
         let truth = get(n, "fast", "truth");
         let other = get(n, "fast", "other");
@@ -107,9 +108,14 @@ fn main() {
                 "-".into()
             }
         };
+        let paired: Vec<String> = [truth, other]
+            .iter()
+            .map(|r| ratio(r.and_then(|r| f(r, "time_over_sn_both_converged")), 2))
+            .collect();
         println!(
-            "| {n} | {t} | {o} | {} | {over_sn} | {impact_share} |",
-            others.join(" / ")
+            "| {n} | {t} | {o} | {} | {over_sn} | {} | {impact_share} |",
+            others.join(" / "),
+            paired.join(" / ")
         );
     }
 }

@@ -137,6 +137,12 @@ fn a_small_run_gives_a_row_per_method_and_n() {
             _ => unreachable!(),
         }
         assert!(over_sn > 0.0 && over_hl > 0.0);
+        // On the solves both converged: sn over itself is 1; the pairing needs a converged sn.
+        match (r.method, r.time_over_sn_both_converged) {
+            (Method::Sn, Some(x)) => assert_eq!(x, 1.0),
+            (_, Some(x)) => assert!(x > 0.0 && x.is_finite()),
+            (_, None) => assert!(r.convergence_ratio == 0.0 || r.method != Method::Sn),
+        }
     }
     // Without sn there is no sn ratio.
     let rows = bench::run(
@@ -153,6 +159,7 @@ fn a_small_run_gives_a_row_per_method_and_n() {
         &|| {},
     );
     assert_eq!(rows[0].time_over_sn, None);
+    assert_eq!(rows[0].time_over_sn_both_converged, None);
     assert_eq!(rows[0].time_over_hl, Some(1.0));
 }
 
@@ -241,6 +248,7 @@ fn cli_writes_json_and_csv() {
         "mean_propagation_equivalents",
         "time_over_sn",
         "time_over_hl",
+        "time_over_sn_both_converged",
     ];
     for r in rows {
         for k in keys {
@@ -537,4 +545,49 @@ fn cli_stress_writes_stress_rows_to_json_and_csv() {
     let e = String::from_utf8(out.stderr).unwrap();
     assert!(e.contains("--stress") && e.contains("--monte-carlo"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `time_over_sn_both_converged` pairs each solve with sn's on the same case and branch and
+/// counts only the pairs both converged; `time_over_sn` is over every solve.
+#[test]
+fn the_both_converged_ratio_pairs_solves_of_the_same_case() {
+    use j2lambert::bench::{BranchKind, CaseResult, Outcome, summarize};
+    use j2lambert::solve::Status;
+    let outcome = |method, converged, seconds| Outcome {
+        method,
+        converged,
+        iterations: 3,
+        propagations: 4,
+        seconds,
+        miss_km: if converged { 1e-4 } else { 10.0 },
+        v0_error_km_s: 0.0,
+        impact: false,
+        kind: BranchKind::Truth,
+        status: if converged {
+            Status::Converged
+        } else {
+            Status::NotConverged
+        },
+    };
+    let case = |fast: (bool, f64), sn: (bool, f64)| CaseResult {
+        revs: 1,
+        propagation_seconds: 0.5,
+        outcomes: vec![
+            outcome(Method::Fast, fast.0, fast.1),
+            outcome(Method::Sn, sn.0, sn.1),
+        ],
+    };
+    let results = [
+        case((true, 1.0), (true, 4.0)),
+        // sn failed here: not a pair.
+        case((true, 10.0), (false, 8.0)),
+        // fast failed here: not a pair either.
+        case((false, 7.0), (true, 2.0)),
+    ];
+    let rows = summarize(&results, &[1], &[Method::Fast, Method::Sn]);
+    let fast = rows.iter().find(|r| r.method == Method::Fast).unwrap();
+    let sn = rows.iter().find(|r| r.method == Method::Sn).unwrap();
+    assert_eq!(fast.time_over_sn_both_converged, Some(0.25));
+    assert_eq!(sn.time_over_sn_both_converged, Some(1.0));
+    assert!((fast.time_over_sn.unwrap() - 18.0 / 14.0).abs() < 1e-12);
 }

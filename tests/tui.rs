@@ -216,6 +216,7 @@ fn with_fake_results(app: &mut App) {
                 mean_propagation_equivalents: 4.0,
                 time_over_sn: None,
                 time_over_hl: None,
+                time_over_sn_both_converged: None,
             })
         })
         .collect();

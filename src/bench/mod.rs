@@ -398,6 +398,9 @@ pub struct Row {
     pub mean_propagation_equivalents: f64,
     pub time_over_sn: Option<f64>,
     pub time_over_hl: Option<f64>,
+    /// On the solves that both this method and `sn` converged (same case, same branch): this
+    /// method's summed time over sn's; `None` without sn or without such a solve.
+    pub time_over_sn_both_converged: Option<f64>,
 }
 
 /// The arithmetic mean; NaN when empty.
@@ -449,12 +452,21 @@ pub fn summarize(results: &[CaseResult], revs: &[u32], methods: &[Method]) -> Ve
                 let mut converged = 0usize;
                 let (mut known, mut impacts, mut families) = (0usize, 0usize, 0usize);
                 let mut impact_secs = 0.0;
+                // Summed seconds of this method and of sn on the solves both converged.
+                let mut both = (0.0, 0.0, 0usize);
                 for r in &at_n {
+                    let sn = r
+                        .outcomes
+                        .iter()
+                        .find(|o| o.method == Method::Sn && o.kind == kind && o.converged);
                     for o in r
                         .outcomes
                         .iter()
                         .filter(|o| o.method == m && o.kind == kind)
                     {
+                        if let Some(sn) = sn.filter(|_| o.converged) {
+                            both = (both.0 + o.seconds, both.1 + sn.seconds, both.2 + 1);
+                        }
                         secs.push(o.seconds);
                         iters.push(o.iterations as f64);
                         props.push(o.propagations as f64);
@@ -499,6 +511,7 @@ pub fn summarize(results: &[CaseResult], revs: &[u32], methods: &[Method]) -> Ve
                     mean_propagation_equivalents: mean(&pe),
                     time_over_sn: None,
                     time_over_hl: None,
+                    time_over_sn_both_converged: (both.2 > 0).then(|| both.0 / both.1),
                 });
             }
             let reference = |m: Method| {

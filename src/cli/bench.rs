@@ -192,6 +192,7 @@ pub const CSV_COLUMNS: &[&str] = &[
     "mean_propagation_equivalents",
     "time_over_sn",
     "time_over_hl",
+    "time_over_sn_both_converged",
 ];
 
 /// The rows as CSV with a header; missing or non-finite numbers are empty fields.
@@ -254,7 +255,7 @@ fn fmt_sci(x: f64, width: usize) -> String {
 /// The aligned table of rows.
 pub fn table(rows: &[Row]) -> String {
     let mut s = format!(
-        "{:>3} {:<6} {:<5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8}\n",
+        "{:>3} {:<6} {:<5} {:>6} {:>6} {:>6} {:>6} {:>6} {:>8} {:>8} {:>10} {:>10} {:>10} {:>10} {:>8} {:>8} {:>8} {:>8} {:>8}\n",
         "N",
         "method",
         "kind",
@@ -272,11 +273,12 @@ pub fn table(rows: &[Row]) -> String {
         "PE med",
         "PE mean",
         "/sn",
-        "/hl"
+        "/hl",
+        "/sn conv"
     );
     for r in rows {
         s += &format!(
-            "{:>3} {:<6} {:<5} {:>6} {} {} {} {} {}\n",
+            "{:>3} {:<6} {:<5} {:>6} {} {} {} {} {} {}\n",
             r.revs,
             r.method.to_string(),
             match r.branch_kind {
@@ -289,6 +291,7 @@ pub fn table(rows: &[Row]) -> String {
             fmt_num(r.impact_ratio, 6, 3),
             fmt_num(r.wrong_family_ratio, 6, 3),
             row_stats(r),
+            fmt_num(r.time_over_sn_both_converged.unwrap_or(f64::NAN), 8, 3),
         );
     }
     s
@@ -389,7 +392,8 @@ pub fn run(args: &Args) -> CmdResult {
     s += &model_line;
     s += &machine_line();
     s += "conv: converged (verified) / cases; PE: solve time over one plain J2 propagation of \
-          the leg; /sn, /hl: mean time over that method's at the same N\n\n";
+          the leg; /sn, /hl: mean time over that method's at the same N; /sn conv: time over \
+          sn's on the solves both converged\n\n";
     s += &table(&rows);
     s += "\n";
     s += &paper_text();
