@@ -74,6 +74,8 @@ pub fn solve(
     // Iterates are propagated at the tolerance their expected miss needs (fast's inexact
     // Newton); the first of a stage expects what the previous stage's first met.
     let mut first_miss_km = f64::INFINITY;
+    // J2 does not enter the tolerance model: one for every stage.
+    let settings = super::inexact::settings(leg, &opts.propagation);
     loop {
         let next = (lambda + step).min(1.0);
         let mut staged = leg.clone();
@@ -85,7 +87,6 @@ pub fn solve(
         if stage_cap == 0 {
             return Err(spent.stopped(Stop::CapReached { cap }));
         }
-        let settings = super::inexact::settings(&staged, &opts.propagation);
         let inexact = Some((
             &settings as &dyn Fn(f64) -> crate::dynamics::PropagationOptions,
             first_miss_km,

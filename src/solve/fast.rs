@@ -148,6 +148,7 @@ fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<Stop> {
     });
     sh.end(Outcome::Done);
     sh.iteration_propagation = sh.opts.propagation;
+    let settings = inexact::settings(sh.leg, &sh.opts.propagation);
     for (k, start) in starts.iter().take(PLANE_TRIES).enumerate() {
         if sh.iterations >= cap {
             break;
@@ -160,7 +161,6 @@ fn plane_newton(sh: &mut Shooter, cap: usize) -> Option<Stop> {
             },
             jacobian: JacobianKind::VelocityPartials,
         });
-        let settings = inexact::settings(sh.leg, &sh.opts.propagation);
         let inexact = Some((
             &settings as &dyn Fn(f64) -> PropagationOptions,
             start.miss_km,

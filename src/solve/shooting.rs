@@ -61,8 +61,6 @@ pub const STALLED_RATIO: f64 = 0.01;
 /// Re-measure a miss this far below its expectation (measured: docs/design/fast.md#remeasure).
 pub const REMEASURE_BELOW: f64 = 0.03;
 
-/// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when
-/// that is looser: the settings of an inexact propagation.
 /// The outcome of a stage that ended with `stop`.
 pub fn outcome_of(stop: &Stop) -> Outcome {
     match stop {
@@ -71,6 +69,8 @@ pub fn outcome_of(stop: &Stop) -> Outcome {
     }
 }
 
+/// `full` with its relative (and, in proportion, absolute) tolerance raised to `rel_tol` when
+/// that is looser: the settings of an inexact propagation.
 pub fn loosened(full: &PropagationOptions, rel_tol: f64) -> PropagationOptions {
     let rel = rel_tol.max(full.rel_tol);
     PropagationOptions {
@@ -424,10 +424,10 @@ impl<'a> Shooter<'a> {
     /// tolerance and its verification confirms it ([`Shooter::confirm`]), the verification's
     /// stop if it fails, `CapReached` at `cap` iterations; `None` to go on.
     pub fn done(&mut self, cur: &mut Iterate, cap: usize) -> Option<Stop> {
-        if self.unverified && cur.miss_km < self.opts.tol_km {
-            return Some(Stop::Converged);
-        }
         if cur.miss_km < self.opts.tol_km {
+            if self.unverified {
+                return Some(Stop::Converged);
+            }
             match self.confirm(cur) {
                 Ok(true) => return Some(Stop::Converged),
                 Ok(false) => {}
@@ -549,11 +549,12 @@ impl<'a> Shooter<'a> {
             }
             sh.iteration_propagation = settings(expected_km);
             let first = plain_step(sh, v)?;
-            let again = settings(first.0.miss_km);
-            if first.0.miss_km < REMEASURE_BELOW * expected_km && again != sh.iteration_propagation
-            {
-                sh.iteration_propagation = again;
-                return plain_step(sh, v);
+            if first.0.miss_km < REMEASURE_BELOW * expected_km {
+                let again = settings(first.0.miss_km);
+                if again != sh.iteration_propagation {
+                    sh.iteration_propagation = again;
+                    return plain_step(sh, v);
+                }
             }
             Ok(first)
         };
