@@ -786,10 +786,10 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
 }
 
 /// A fallback that fails still shows in the solution: on an other-branch leg of the default
-/// bench (Jupiter, N = 14, case 16) with no solution fast finds, hl's homotopy and J2
+/// bench (Jupiter, N = 11, case 43) with no solution fast finds, hl's homotopy and J2
 /// continuation both run and fail, and each is a stage of the result whose counts are in the
 /// solution's and whose reason is in its message. (If fast one day solves this leg, pick
-/// another from `cargo run --release --example both_branches_cost -- 100 14`.)
+/// another whose continuation stalls, as in the test below.)
 #[test]
 fn failed_fallbacks_are_stages_of_the_result() {
     use j2lambert::bench::{DEFAULT_SEED, case_at};
@@ -797,9 +797,9 @@ fn failed_fallbacks_are_stages_of_the_result() {
     let c = case_at(
         &jupiter(),
         &SampleRanges::default_for("jupiter"),
-        14,
+        11,
         DEFAULT_SEED,
-        16,
+        43,
     );
     let branch = if c.leg.branch == Branch::Left {
         Branch::Right
@@ -837,4 +837,53 @@ fn failed_fallbacks_are_stages_of_the_result() {
     let msg = s.message.unwrap();
     assert!(msg.contains("hl's homotopy"), "{msg}");
     assert!(msg.contains("J2 continuation stalled at"), "{msg}");
+}
+
+/// J2 continuation ends at the first stage whose iterate heads through the body, instead of
+/// halving its λ step towards the same family below the surface: on the other branch of a
+/// default-bench leg (Jupiter, N = 4, case 69) its first stage, at a quarter of J2, heads into
+/// Jupiter, and the continuation stops there, saying where. (If fast one day solves this leg,
+/// pick another: a temporary loop over `bench::case_at` that prints the solves whose last
+/// stage is `ContinuationImpact` finds them.)
+#[test]
+fn continuation_stops_where_its_family_heads_through_the_body() {
+    use j2lambert::bench::{DEFAULT_SEED, case_at};
+    use j2lambert::learn::ranges::SampleRanges;
+    let c = case_at(
+        &jupiter(),
+        &SampleRanges::default_for("jupiter"),
+        4,
+        DEFAULT_SEED,
+        69,
+    );
+    let branch = if c.leg.branch == Branch::Left {
+        Branch::Right
+    } else {
+        Branch::Left
+    };
+    let leg = Leg { branch, ..c.leg };
+    let opts = SolveOptions::default();
+    let s = solve(&leg, Method::Fast, &opts).unwrap();
+    check_invariants(&leg, &s, &opts);
+    assert!(!s.converged, "{:?}", s.message);
+    let cont = s.stages.last().unwrap();
+    assert_eq!(cont.stage, Stage::Continuation, "{:?}", s.stages);
+    let Outcome::Stopped(shooting::Stop::ContinuationImpact {
+        lambda,
+        min_radius_km,
+        limit_km,
+    }) = cont.outcome
+    else {
+        panic!("{:?}", cont.outcome);
+    };
+    assert!(lambda > 0.0 && lambda <= 1.0, "{lambda}");
+    assert_eq!(limit_km, leg.min_radius());
+    assert!(min_radius_km < limit_km, "{min_radius_km} {limit_km}");
+    // At most one stage's Newton run: no halved steps after the impact.
+    assert!(
+        cont.iterations <= j2lambert::solve::continuation::STAGE_CAP,
+        "{cont:?}"
+    );
+    let msg = s.message.unwrap();
+    assert!(msg.contains("J2 continuation headed through the body at"), "{msg}");
 }

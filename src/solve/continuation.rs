@@ -2,7 +2,8 @@
 //! correction failed. The leg is solved with J2 scaled by λ, from λ = 0 (where the Keplerian
 //! solution is exact) to λ = 1, each stage by Newton from the previous stage's solution with
 //! the Jacobian propagated as velocity partials (2-3x cheaper here than forward differences); a stage that fails is retried with half the λ step, a stage that
-//! succeeds lets the next step grow by half.
+//! succeeds lets the next step grow by half, and a stage whose iterate heads through the body
+//! ends the continuation.
 //!
 //! It is slow (tens of Newton iterations) but follows the solution family continuously, so it
 //! converges on legs whose J2 solution lies km/s away from the Keplerian one, where `sn`,
@@ -53,8 +54,8 @@ impl Spent {
 
 /// Continues from the Keplerian solution `kepler_v0` of `leg` up to full J2. `Err` with the
 /// continuation's stage (its counts, and why it ended: [`Stop::ContinuationStalled`] when a
-/// stage fails at the smallest step, [`Stop::CapReached`] when the iteration cap `cap` is
-/// spent).
+/// stage fails at the smallest step, [`Stop::ContinuationImpact`] when a stage's iterate heads
+/// through the body, [`Stop::CapReached`] when the iteration cap `cap` is spent).
 pub fn solve(
     leg: &Leg,
     opts: &SolveOptions,
@@ -107,6 +108,19 @@ pub fn solve(
             if lambda >= 1.0 {
                 break;
             }
+        } else if let Stop::Impact {
+            min_radius_km,
+            limit_km,
+            ..
+        } = stop
+        {
+            // Smaller λ steps follow the same family below the surface: on the six-body bench
+            // no run was rescued after a stage's impact (docs/design/fast.md#continuation-impact).
+            return Err(spent.stopped(Stop::ContinuationImpact {
+                lambda: next,
+                min_radius_km,
+                limit_km,
+            }));
         } else {
             step *= 0.5;
             if step < MIN_STEP {

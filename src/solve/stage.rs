@@ -34,6 +34,14 @@ pub enum Stop {
     /// J2 continuation: no stage from the solution at J2 x `lambda` converged with a λ step
     /// down to `step`.
     ContinuationStalled { lambda: f64, step: f64 },
+    /// J2 continuation: an iterate of the stage at J2 x `lambda` passed `min_radius_km` from
+    /// the centre, below the leg's minimum radius `limit_km` (the family it follows from the
+    /// Keplerian solution goes through the body there).
+    ContinuationImpact {
+        lambda: f64,
+        min_radius_km: f64,
+        limit_km: f64,
+    },
     /// An iterate close to arriving (its miss below its arc's dip under the leg's minimum
     /// radius) passes below that radius: the solution this iteration heads for is an impact.
     Impact {
@@ -65,6 +73,11 @@ impl Stop {
             Stop::HomotopyStalled { fraction, failure } => stalled(*fraction, failure),
             Stop::LineSearchFailed { miss_km, fraction } => line_search(*miss_km, *fraction),
             Stop::ContinuationStalled { lambda, step } => continuation(*lambda, *step),
+            Stop::ContinuationImpact {
+                lambda,
+                min_radius_km,
+                limit_km,
+            } => continuation_impact(*lambda, *min_radius_km, *limit_km),
             Stop::Impact { min_radius_km, .. } => {
                 format!(
                     "an arc through the body (minimum radius {} km)",
@@ -115,6 +128,14 @@ impl Stop {
                 "not converged: {}; best miss {best_miss_km} km",
                 continuation(*lambda, *step)
             ),
+            Stop::ContinuationImpact {
+                lambda,
+                min_radius_km,
+                limit_km,
+            } => format!(
+                "not converged: {}; best miss {best_miss_km} km",
+                continuation_impact(*lambda, *min_radius_km, *limit_km)
+            ),
             Stop::Impact {
                 min_radius_km,
                 limit_km,
@@ -144,6 +165,16 @@ fn continuation(lambda: f64, step: f64) -> String {
         "J2 continuation stalled at {} of J2 (no stage converged with a step down to {})",
         sig4(lambda),
         sig4(step)
+    )
+}
+
+fn continuation_impact(lambda: f64, min_radius_km: f64, limit_km: f64) -> String {
+    format!(
+        "J2 continuation headed through the body at {} of J2 (an iterate passes {} km from \
+         the centre, below the minimum radius {} km)",
+        sig4(lambda),
+        sig4(min_radius_km),
+        sig4(limit_km)
     )
 }
 
