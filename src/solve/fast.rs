@@ -32,6 +32,9 @@ use crate::learn::igg::GuessModel;
 /// Largest homotopy fraction of the `hl` fallback (the paper's hl stops at 1): on legs where
 /// the virtual target contracts by ~1 % a step, λ > 1 over-relaxes (docs/design/fast.md#hl-over-relaxed).
 pub const HL_MAX_FRACTION: f64 = 4.0;
+/// Smallest homotopy fraction of the `hl` fallback (the paper's hl goes to 1e-9): no fallback
+/// run that converged ever tried one below 5e-3 (docs/design/fast.md#hl-floor).
+pub const HL_MIN_FRACTION: f64 = 1e-3;
 /// Iteration cap when none is given (Broyden and fallback iterations together).
 pub const MAX_ITERATIONS: usize = 2000;
 /// Virtual-target iterations before handing over to Broyden.
@@ -314,6 +317,7 @@ fn fall_back_to_hl(leg: &Leg, opts: &SolveOptions, failed: Solution, degenerate:
     let settings = inexact::settings(leg, &opts.propagation);
     let schedule = super::hl::Schedule {
         max: HL_MAX_FRACTION,
+        min: HL_MIN_FRACTION,
         ..super::hl::Schedule::default()
     };
     // The iteration cap is fast's, fallbacks included.
