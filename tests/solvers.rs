@@ -887,3 +887,19 @@ fn continuation_stops_where_its_family_heads_through_the_body() {
     let msg = s.message.unwrap();
     assert!(msg.contains("J2 continuation headed through the body at"), "{msg}");
 }
+
+/// A hand-over's words round like the rest of a solver's message (4 significant figures): the
+/// virtual target's aim point moved where no N-revolution transfer fits.
+#[test]
+fn an_infeasible_aim_point_reads_in_four_figures() {
+    let h = j2lambert::solve::Handover::AimInfeasible {
+        error: j2lambert::kepler::LambertError::Infeasible {
+            revs: 18,
+            min_tof_s: 11_699_100.227_139_598,
+        },
+    };
+    let text = h.to_string();
+    assert!(text.contains("no 18-revolution Keplerian solution"), "{text}");
+    assert!(text.contains("at least 1.170e7 s"), "{text}");
+    assert!(!text.contains("11699100"), "{text}");
+}

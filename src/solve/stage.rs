@@ -392,6 +392,14 @@ impl fmt::Display for Handover {
             Handover::NoTwoBodyArrival { error } => {
                 write!(f, "no two-body arrival for the start ({error})")
             }
+            Handover::AimInfeasible {
+                error: LambertError::Infeasible { revs, min_tof_s },
+            } => write!(
+                f,
+                "the moved aim point has no {revs}-revolution Keplerian solution (it needs a time \
+                 of flight of at least {} s)",
+                sig4(*min_tof_s)
+            ),
             Handover::AimInfeasible { error } => {
                 write!(f, "the moved aim point has no Keplerian solution ({error})")
             }
