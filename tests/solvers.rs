@@ -885,7 +885,10 @@ fn continuation_stops_where_its_family_heads_through_the_body() {
         "{cont:?}"
     );
     let msg = s.message.unwrap();
-    assert!(msg.contains("J2 continuation headed through the body at"), "{msg}");
+    assert!(
+        msg.contains("J2 continuation headed through the body at"),
+        "{msg}"
+    );
 }
 
 /// A hand-over's words round like the rest of a solver's message (4 significant figures): the
@@ -899,7 +902,10 @@ fn an_infeasible_aim_point_reads_in_four_figures() {
         },
     };
     let text = h.to_string();
-    assert!(text.contains("no 18-revolution Keplerian solution"), "{text}");
+    assert!(
+        text.contains("no 18-revolution Keplerian solution"),
+        "{text}"
+    );
     assert!(text.contains("at least 1.170e7 s"), "{text}");
     assert!(!text.contains("11699100"), "{text}");
 }
