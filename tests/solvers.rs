@@ -785,6 +785,26 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
     assert!(fast.iterations < 40, "{} iterations", fast.iterations);
 }
 
+/// The other branch (the one the leg was not drawn on) of case `k` of the default Jupiter bench
+/// at N = `revs`.
+fn other_branch_of_bench_leg(revs: u32, k: usize) -> Leg {
+    use j2lambert::bench::{DEFAULT_SEED, case_at};
+    use j2lambert::learn::ranges::SampleRanges;
+    let c = case_at(
+        &jupiter(),
+        &SampleRanges::default_for("jupiter"),
+        revs,
+        DEFAULT_SEED,
+        k,
+    );
+    let branch = if c.leg.branch == Branch::Left {
+        Branch::Right
+    } else {
+        Branch::Left
+    };
+    Leg { branch, ..c.leg }
+}
+
 /// A fallback that fails still shows in the solution: on an other-branch leg of the default
 /// bench (Jupiter, N = 11, case 43) with no solution fast finds, hl's homotopy and J2
 /// continuation both run and fail, and each is a stage of the result whose counts are in the
@@ -792,21 +812,7 @@ fn plane_search_starts_newton_on_a_near_180_degree_leg() {
 /// another whose continuation stalls, as in the test below.)
 #[test]
 fn failed_fallbacks_are_stages_of_the_result() {
-    use j2lambert::bench::{DEFAULT_SEED, case_at};
-    use j2lambert::learn::ranges::SampleRanges;
-    let c = case_at(
-        &jupiter(),
-        &SampleRanges::default_for("jupiter"),
-        11,
-        DEFAULT_SEED,
-        43,
-    );
-    let branch = if c.leg.branch == Branch::Left {
-        Branch::Right
-    } else {
-        Branch::Left
-    };
-    let leg = Leg { branch, ..c.leg };
+    let leg = other_branch_of_bench_leg(11, 43);
     let opts = SolveOptions::default();
     let s = solve(&leg, Method::Fast, &opts).unwrap();
     check_invariants(&leg, &s, &opts);
@@ -847,21 +853,7 @@ fn failed_fallbacks_are_stages_of_the_result() {
 /// stage is `ContinuationImpact` finds them.)
 #[test]
 fn continuation_stops_where_its_family_heads_through_the_body() {
-    use j2lambert::bench::{DEFAULT_SEED, case_at};
-    use j2lambert::learn::ranges::SampleRanges;
-    let c = case_at(
-        &jupiter(),
-        &SampleRanges::default_for("jupiter"),
-        4,
-        DEFAULT_SEED,
-        69,
-    );
-    let branch = if c.leg.branch == Branch::Left {
-        Branch::Right
-    } else {
-        Branch::Left
-    };
-    let leg = Leg { branch, ..c.leg };
+    let leg = other_branch_of_bench_leg(4, 69);
     let opts = SolveOptions::default();
     let s = solve(&leg, Method::Fast, &opts).unwrap();
     check_invariants(&leg, &s, &opts);
