@@ -18,6 +18,7 @@ use j2lambert::dynamics::{PropagationOptions, State, propagate_with_velocity_par
 use j2lambert::kepler::Branch;
 use j2lambert::learn::library::ModelLibrary;
 use j2lambert::learn::ranges::SampleRanges;
+use j2lambert::reference::propagate_reference;
 use j2lambert::solve::verify::{verification_options, verify};
 use j2lambert::solve::{Leg, Method, SolveOptions, solve_with_model};
 use j2lambert::{Matrix3, Vector3};
@@ -199,10 +200,27 @@ fn main() {
                             } else {
                                 "a solution above the surface"
                             };
-                            let what = format!(
+                            let mut what = format!(
                                 "{kind} ({}; status {status}, accurate miss {:.3e} km, min radius {:.0} km)",
                                 ver.family, ver.miss_km, ver.propagation.min_radius_km
                             );
+                            if kind.starts_with("a solution") {
+                                // The independent extended-precision integrator's word on it.
+                                let b = &leg.body;
+                                let a = propagate_reference(
+                                    b.mu_km3_s2,
+                                    b.radius_km,
+                                    b.j2,
+                                    leg.r0.into(),
+                                    v.into(),
+                                    leg.tof_s,
+                                );
+                                let miss = (Vector3::from(a.r) - leg.rf).norm();
+                                what += &format!(
+                                    "; reference integrator: miss {miss:.3e} km, min radius {:.0} km",
+                                    a.min_radius_km
+                                );
+                            }
                             *tally.entry(format!("{} -> {kind}", s.status)).or_default() += 1;
                             format!(
                                 "partner is {what}; |v0 - fast's v0| = {:.3} km/s, |v0 - truth| = {:.3} km/s",

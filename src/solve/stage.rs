@@ -50,7 +50,9 @@ pub enum Stop {
         miss_km: f64,
     },
     /// The leg's Keplerian solution passes periapsis deep inside the minimum radius
-    /// ([`KEPLER_IMPACT_DEPTH`](super::shooting::KEPLER_IMPACT_DEPTH)): no solution of its family stays above it.
+    /// ([`KEPLER_IMPACT_DEPTH`](super::shooting::KEPLER_IMPACT_DEPTH)): the solvers end there.
+    /// No J2 solution near such a start was found above the surface on random legs
+    /// (docs/design/verification.md#depth); one far from it can be (docs/design/fast.md#partners).
     KeplerImpact { periapsis_km: f64, limit_km: f64 },
 }
 
@@ -152,7 +154,8 @@ impl Stop {
                 limit_km,
             } => format!(
                 "impact: the leg's Keplerian solution passes periapsis {} km from the centre, \
-                 deep below the minimum radius {} km: no arc of this family clears the body",
+                 deep below the minimum radius {} km: the J2 arcs of this family near it go through the \
+                 body (none was searched for farther from it)",
                 sig4(*periapsis_km),
                 sig4(*limit_km)
             ),
