@@ -901,3 +901,51 @@ fn an_infeasible_aim_point_reads_in_four_figures() {
     assert!(text.contains("at least 1.170e7 s"), "{text}");
     assert!(!text.contains("11699100"), "{text}");
 }
+
+/// A Keplerian impact is a verdict on the arcs near the Keplerian solution, and its message
+/// claims no more: on the other branch of a default-bench leg (Jupiter, N = 10, case 64) the
+/// Keplerian solution passes 11,960 km from the centre, so every method returns `impact` at
+/// once, yet the family has a J2 solution above the surface 3.7 km/s away. Its v0 below was
+/// found by `cargo run --release --example partner_branch` (following the drawn solution through
+/// the tof fold; regenerate it there if `bench::case_at` changes), and both the accurate
+/// verification and the independent reference integrator confirm it.
+#[test]
+fn a_keplerian_impact_claims_only_the_arcs_near_it() {
+    let leg = other_branch_of_bench_leg(10, 64);
+    let opts = SolveOptions::default();
+    let s = solve(&leg, Method::Fast, &opts).unwrap();
+    assert_eq!(s.status, Status::Impact, "{:?}", s.message);
+    let msg = s.message.clone().unwrap();
+    assert!(msg.contains("near it go through the body"), "{msg}");
+    assert!(!msg.contains("no arc of this family clears"), "{msg}");
+    let v = Vector3::new(
+        -1.024_048_800_473_189_6e1,
+        1.563_052_355_478_644_6,
+        -4.437_044_028_061_235,
+    );
+    let vo = verification_options(&leg, opts.tol_km, &opts.propagation);
+    let ver = j2lambert::solve::verify::verify(&leg, &v, &vo).unwrap();
+    assert_eq!(ver.family, leg.family());
+    assert!(
+        ver.propagation.min_radius_km > leg.min_radius(),
+        "{}",
+        ver.propagation.min_radius_km
+    );
+    assert!(ver.miss_km < 0.01, "{}", ver.miss_km);
+    let b = &leg.body;
+    let arc = j2lambert::reference::propagate_reference(
+        b.mu_km3_s2,
+        b.radius_km,
+        b.j2,
+        leg.r0.into(),
+        v.into(),
+        leg.tof_s,
+    );
+    let miss_km = (Vector3::from(arc.r) - leg.rf).norm();
+    assert!(miss_km < 0.01, "{miss_km}");
+    assert!(
+        arc.min_radius_km > leg.min_radius(),
+        "{}",
+        arc.min_radius_km
+    );
+}
