@@ -1,9 +1,9 @@
 //! J2 continuation: the oblateness homotopy that `fast` falls back to when every other
 //! correction failed. The leg is solved with J2 scaled by λ, from λ = 0 (where the Keplerian
 //! solution is exact) to λ = 1, each stage by Newton from the previous stage's solution with
-//! the Jacobian propagated as velocity partials (2-3x cheaper here than forward differences); a stage that fails is retried with half the λ step, a stage that
-//! succeeds lets the next step grow by half, and a stage whose iterate heads through the body
-//! ends the continuation.
+//! the Jacobian propagated as velocity partials (2-3x cheaper here than forward differences);
+//! a stage that fails is retried with half the λ step, a stage that succeeds lets the next step
+//! grow by half, and a stage whose iterate heads through the body ends the continuation.
 //!
 //! It is slow (tens of Newton iterations) but follows the solution family continuously, so it
 //! converges on legs whose J2 solution lies km/s away from the Keplerian one, where `sn`,

@@ -11,8 +11,8 @@
 //! stalls, [`broyden`] on v0, Newton restarts (best iterate, network guess, Keplerian solution),
 //! `hl` and J2 continuation ([`super::continuation`]) take over, each recorded as a stage
 //! ([`super::stage`], `Solution::stages`). It starts from the Keplerian solution, not the
-//! network's guess: one virtual-target step lands 25x (N = 10) to 260x (N = 0) closer. The stages with their costs, and the measurements behind each
-//! constant: `docs/design/fast.md`.
+//! network's guess: one virtual-target step lands 25x (N = 10) to 260x (N = 0) closer. The
+//! stages with their costs, and the measurements behind each constant: `docs/design/fast.md`.
 
 use super::guess::{corrected_start, usable_model};
 use super::inexact::{self, error_scale_km, tolerance_for};
@@ -30,7 +30,8 @@ use crate::dynamics::PropagationOptions;
 use crate::learn::igg::GuessModel;
 
 /// Largest homotopy fraction of the `hl` fallback (the paper's hl stops at 1): on legs where
-/// the virtual target contracts by ~1 % a step, λ > 1 over-relaxes (docs/design/fast.md#hl-over-relaxed).
+/// the virtual target contracts by ~1 % a step, λ > 1 over-relaxes
+/// (docs/design/fast.md#hl-over-relaxed).
 pub const HL_MAX_FRACTION: f64 = 4.0;
 /// Smallest homotopy fraction of the `hl` fallback (the paper's hl goes to 1e-9): no fallback
 /// run that converged ever tried one below 5e-3 (docs/design/fast.md#hl-floor).

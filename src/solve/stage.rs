@@ -154,8 +154,8 @@ impl Stop {
                 limit_km,
             } => format!(
                 "impact: the leg's Keplerian solution passes periapsis {} km from the centre, \
-                 deep below the minimum radius {} km: the J2 arcs of this family near it go through the \
-                 body (none was searched for farther from it)",
+                 deep below the minimum radius {} km: the J2 arcs of this family near it go \
+                 through the body (none was searched for farther from it)",
                 sig4(*periapsis_km),
                 sig4(*limit_km)
             ),
